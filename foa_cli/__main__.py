@@ -1,0 +1,3 @@
+from foa_cli.cli import main
+
+main()

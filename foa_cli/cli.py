@@ -1,0 +1,181 @@
+"""The ``foa`` command line: thin typer commands over the stages.
+
+Every FoaError becomes one line on stderr and its exit code; a traceback is
+shown only with --debug.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from foa_cli import __version__
+from foa_cli.config import Config, load_config
+from foa_cli.errors import FoaError, UsageError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, help="Verbal focus-of-attention task models from recorded demonstrations.")
+out = Console(width=None if sys.stdout.isatty() else 160)
+err = Console(stderr=True, width=None if sys.stderr.isatty() else 100000)
+_state = {"debug": False, "config": None, "set": ()}
+
+
+def _version(value: bool) -> None:
+    if value:
+        out.print(f"foa {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    debug: bool = typer.Option(False, "--debug", help="Show tracebacks."),
+    config: Optional[Path] = typer.Option(None, "--config", help="A YAML file over configs/default.yaml."),
+    set_: list[str] = typer.Option([], "--set", help="Override one key: section.key=value (repeatable)."),
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version."),
+) -> None:
+    _state.update(debug=debug, config=config, set=tuple(set_))
+
+
+def cfg() -> Config:
+    """The resolved config of this invocation."""
+    return load_config(_state["config"], _state["set"])  # type: ignore[arg-type]
+
+
+@app.command("config")
+def config_cmd() -> None:
+    """Print the resolved config as YAML."""
+    import yaml
+
+    resolved = cfg()
+    out.print(f"# from: {', '.join(resolved.source)}", highlight=False)
+    out.print(yaml.safe_dump(resolved.to_dict(), sort_keys=False), highlight=False, end="")
+
+
+@app.command("inspect")
+def inspect_cmd(
+    recording: Path = typer.Argument(..., help="An .mcap file or a rosbag2 folder."),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+    salvage: bool = typer.Option(False, "--salvage", help="Read the readable part of a truncated file."),
+) -> None:
+    """Topics, types, counts, rates, duration, and which roles were found."""
+    from foa_cli.inspect import inspect
+    from foa_cli.recording.reader import Recording
+
+    info = inspect(Recording(recording, cfg().recording, salvage=salvage or None))
+    if info.truncated:
+        err.print(f"[yellow]warning:[/] {recording}: truncated; only the readable part was read (--salvage)",
+                  highlight=False, soft_wrap=True)
+    if as_json:
+        sys.stdout.write(json.dumps(info.to_dict(), indent=2) + "\n")
+        return
+    table = Table(title=f"{recording}  ·  {info.duration_s:.2f} s  ·  {info.message_count} messages")
+    for col in ("topic", "type", "encoding", "count", "rate Hz", "role"):
+        table.add_column(col, justify="right" if col in ("count", "rate Hz") else "left")
+    for row in info.topics:
+        table.add_row(row.topic, row.type, row.encoding, str(row.count),
+                      "" if row.rate_hz is None else f"{row.rate_hz:.2f}", row.role or "")
+    out.print(table)
+    for name, role in info.roles.items():
+        topic = role["topic"] or (f"ambiguous: {', '.join(role['candidates'])}" if role["how"] == "ambiguous" else "—")
+        how = f" ({role['how']})" if role["topic"] and role["how"] != "configured" else ""
+        out.print(f"  {name:12} {topic}{how}", highlight=False)
+
+
+class Scenario(str, Enum):
+    pick_place = "pick-place"
+    open = "open"
+
+
+class Condition(str, Enum):
+    clean = "clean"
+    spatial = "spatial"
+    temporal = "temporal"
+    both = "both"
+
+
+class ColourFormat(str, Enum):
+    raw = "raw"
+    jpeg = "jpeg"
+
+
+@app.command("synth")
+def synth_cmd(
+    output: Optional[Path] = typer.Option(None, "-o", "--out", help="The .mcap file to write."),
+    scenario: Scenario = typer.Option(Scenario.pick_place, "--scenario"),
+    condition: Condition = typer.Option(Condition.clean, "--condition"),
+    seed: int = typer.Option(0, "--seed"),
+    dataset: Optional[Path] = typer.Option(None, "--dataset", help="Write a dataset folder instead of one file."),
+    count: int = typer.Option(4, "--count", help="Recordings per scenario and condition (--dataset)."),
+    width: int = typer.Option(640, "--width"),
+    height: int = typer.Option(360, "--height"),
+    rate: float = typer.Option(5.0, "--rate", help="Colour and depth rate, Hz."),
+    colour: ColourFormat = typer.Option(ColourFormat.raw, "--colour", help="raw bgra8 Image, or jpeg CompressedImage."),
+    detections: bool = typer.Option(True, "--detections/--no-detections", help="Write /detections."),
+    transcript: bool = typer.Option(True, "--transcript/--no-transcript", help="Write /transcript."),
+) -> None:
+    """Write simulated demonstrations with their ground truth beside them."""
+    from foa_cli.synth.record import SynthOptions, synthesize
+
+    opts = SynthOptions(width, height, rate, 15.0, colour.value, detections, transcript)
+    if dataset is None:
+        if output is None:
+            raise UsageError("foa synth: give -o FILE.mcap, or --dataset DIR")
+        if output.suffix != ".mcap":
+            raise UsageError(f"{output}: the output must end in .mcap")
+        _mkdir(output.parent)
+        truth = synthesize(scenario.value, condition.value, seed, output, opts)
+        out.print(f"wrote {output}: {truth['task']}, {truth['hand']} hand, grasp t={truth['grasp']['t']:.2f} s, "
+                  f"release t={truth['release']['t']:.2f} s", highlight=False)
+        return
+    from rich.progress import Progress
+
+    jobs = [(sc.value, co.value, i) for sc in Scenario for co in Condition for i in range(count)]
+    with Progress(console=err, transient=True) as progress:
+        task = progress.add_task("synthesizing", total=len(jobs))
+        for sc, co, i in jobs:
+            folder = dataset / f"{sc}-{co}"
+            _mkdir(folder)
+            synthesize(sc, co, seed * 100_003 + i, folder / f"{sc}-{co}-s{seed}-{i:03d}.mcap", opts)
+            progress.advance(task)
+    out.print(f"wrote {len(jobs)} recordings under {dataset}", highlight=False)
+
+
+def _mkdir(folder: Path) -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise UsageError(f"{folder}: cannot create the folder, a file stands there; remove it or choose another path") from None
+
+
+def main() -> None:
+    """Entry point: run the app, mapping FoaError to one line and its exit code."""
+    debug = "--debug" in sys.argv[1:]
+    try:
+        app(standalone_mode=False)
+    except FoaError as e:
+        if debug:
+            err.print_exception()
+        err.print(f"[bold red]error:[/] {e}", highlight=False, soft_wrap=True)
+        sys.exit(e.exit_code)
+    except typer.Exit as e:
+        sys.exit(e.exit_code)
+    except typer.Abort:
+        err.print("[bold red]aborted[/]")
+        sys.exit(130)
+    except Exception as e:  # click's usage errors, and anything unexpected
+        import click
+
+        if isinstance(e, click.ClickException):
+            e.show()
+            sys.exit(e.exit_code)
+        if debug:
+            raise
+        err.print(f"[bold red]internal error:[/] {type(e).__name__}: {e} (run with --debug for the traceback)",
+                  highlight=False, soft_wrap=True)
+        sys.exit(70)

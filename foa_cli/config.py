@@ -1,0 +1,190 @@
+"""The typed config: defaults from configs/default.yaml, a user file, ``--set``.
+
+One root dataclass with one section per stage. Unknown keys fail with a
+close-match suggestion; types are checked once, when loading, and the error
+names the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import json
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional, Union
+
+import yaml
+
+from foa_cli.errors import ConfigError
+
+DEFAULTS_PATH = Path(__file__).resolve().parent.parent / "configs" / "default.yaml"
+_PACKAGED_DEFAULTS = Path(__file__).resolve().parent / "default.yaml"
+
+
+@dataclass(frozen=True)
+class Topics:
+    colour: str
+    colour_compressed: str
+    depth: str
+    camera_info: str
+    skeleton: str
+    tf: str
+    tf_static: str
+    transcript: str
+    detections: str
+
+
+@dataclass(frozen=True)
+class RecordingConfig:
+    topics: Topics
+    env_frame: str
+    depth_pair_tolerance_s: float
+    skeleton_max_gap_s: float
+    body_id: Optional[int]
+    handtip_left: int
+    handtip_right: int
+    salvage: bool
+
+
+@dataclass(frozen=True)
+class Config:
+    recording: RecordingConfig
+    source: tuple[str, ...] = field(default=(), compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The config as plain data, without its provenance."""
+        data = dataclasses.asdict(self)
+        data.pop("source")
+        return data
+
+    def digest(self, *sections: str) -> str:
+        """sha256 of the named sections (all when none): keys a stage's cache."""
+        data = self.to_dict()
+        if sections:
+            data = {name: data[name] for name in sections}
+        text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _defaults_file() -> Path:
+    return DEFAULTS_PATH if DEFAULTS_PATH.exists() else _PACKAGED_DEFAULTS
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such config file") from None
+    except (yaml.YAMLError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: not valid YAML ({err}); fix the file") from err
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: a config file must be a mapping of sections")
+    return data
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def _parse_override(item: str) -> dict[str, Any]:
+    if "=" not in item:
+        raise ConfigError(f"--set {item!r}: expected section.key=value")
+    dotted, raw = item.split("=", 1)
+    value = yaml.safe_load(raw) if raw else ""
+    tree: dict[str, Any] = {}
+    node = tree
+    keys = dotted.strip().split(".")
+    for key in keys[:-1]:
+        node = node.setdefault(key, {})
+    node[keys[-1]] = value
+    return tree
+
+
+def _check_type(value: Any, hint: Any, where: str) -> Any:
+    origin = typing.get_origin(hint)
+    if origin in (Union, types.UnionType):
+        options = typing.get_args(hint)
+        if value is None and type(None) in options:
+            return None
+        inner = [opt for opt in options if opt is not type(None)]
+        return _check_type(value, inner[0], where)
+    if hint is float and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    if hint is int and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if hint in (str, bool) and isinstance(value, hint):
+        return value
+    if origin in (list, tuple) and isinstance(value, list):
+        (item,) = typing.get_args(hint)[:1]
+        return tuple(_check_type(v, item, f"{where}[{i}]") for i, v in enumerate(value))
+    if origin is dict and isinstance(value, dict):
+        key_t, val_t = typing.get_args(hint)
+        return {
+            _check_type(k, key_t, where): _check_type(v, val_t, f"{where}.{k}")
+            for k, v in value.items()
+        }
+    name = getattr(hint, "__name__", str(hint))
+    raise ConfigError(f"config key {where}: expected {name}, got {value!r}")
+
+
+def _build(cls: type, data: Any, where: str) -> Any:
+    if not isinstance(data, dict):
+        raise ConfigError(f"config key {where or '<root>'}: expected a mapping")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name for f in dataclasses.fields(cls) if f.name != "source"}
+    for key in data:
+        if key not in fields:
+            close = difflib.get_close_matches(str(key), sorted(fields), n=1)
+            hint = f"; did you mean {where + '.' if where else ''}{close[0]}?" if close else ""
+            raise ConfigError(f"unknown config key {where + '.' if where else ''}{key}{hint}")
+    values: dict[str, Any] = {}
+    for name in fields:
+        key = f"{where}.{name}" if where else name
+        if name not in data:
+            raise ConfigError(f"config key {key} is missing")
+        hint = hints[name]
+        if dataclasses.is_dataclass(hint):
+            values[name] = _build(hint, data[name], key)  # type: ignore[arg-type]
+        else:
+            values[name] = _check_type(data[name], hint, key)
+    return cls(**values)
+
+
+def _check_ranges(cfg: Config) -> None:
+    rec = cfg.recording
+    if rec.depth_pair_tolerance_s <= 0:
+        raise ConfigError("config key recording.depth_pair_tolerance_s must be > 0")
+    if rec.skeleton_max_gap_s <= 0:
+        raise ConfigError("config key recording.skeleton_max_gap_s must be > 0")
+    for key in ("handtip_left", "handtip_right"):
+        if not 0 <= getattr(rec, key) < 32:
+            raise ConfigError(f"config key recording.{key} must be a joint index 0..31")
+
+
+def load_config(path: Optional[Path] = None, overrides: tuple[str, ...] = ()) -> Config:
+    """Resolve defaults, then the file at ``path``, then ``section.key=value`` items."""
+    defaults = _defaults_file()
+    data = _read_yaml(defaults)
+    source = [str(defaults)]
+    if path is not None:
+        data = _merge(data, _read_yaml(path))
+        source.append(str(path))
+    for item in overrides:
+        data = _merge(data, _parse_override(item))
+        source.append(f"--set {item}")
+    cfg = _build(Config, data, "")
+    cfg = dataclasses.replace(cfg, source=tuple(source))
+    _check_ranges(cfg)
+    return cfg

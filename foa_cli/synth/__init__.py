@@ -1,0 +1,1 @@
+"""Simulated demonstrations (``foa synth``): a rendered scene, a skeleton, a transcript."""

@@ -1,0 +1,365 @@
+"""Scripted demonstrations: the scene, the demonstrator's hands and body, the truth.
+
+Times are seconds from the demonstration's start; positions metres in
+``world`` (z up). The demonstrator stands across the table from the robot's
+camera, facing it, so their right hand appears on the image's left.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from foa_cli.geometry import Array, rotation_about
+
+COLOURS_BGR: dict[str, tuple[int, int, int]] = {
+    "red": (40, 40, 200), "yellow": (30, 210, 225), "green": (50, 170, 40),
+    "cyan": (210, 200, 40), "blue": (200, 70, 30), "magenta": (190, 50, 190),
+    "black": (25, 25, 25), "white": (235, 235, 235),
+}
+TABLE_Z = 0.75
+# class -> (shape, size, colours it comes in, spoken names)
+KINDS: dict[str, tuple[str, tuple[float, ...], tuple[str, ...], tuple[str, ...]]] = {
+    "cup": ("cylinder", (0.04, 0.10), tuple(COLOURS_BGR), ("cup", "mug")),
+    "bowl": ("cylinder", (0.075, 0.06), tuple(COLOURS_BGR), ("bowl",)),
+    "bottle": ("cylinder", (0.035, 0.22), ("green", "blue", "white", "red"), ("bottle",)),
+    "apple": ("sphere", (0.04,), ("red", "green", "yellow"), ("apple",)),
+    "orange": ("sphere", (0.042,), ("orange",), ("orange",)),
+}
+EXTRA_BGR = {"orange": (20, 130, 240)}
+APPLIANCES = {  # class -> (half extents x, y, z; standing on; spoken name)
+    "microwave": ((0.18, 0.25, 0.15), TABLE_Z, "microwave"),
+    "refrigerator": ((0.30, 0.30, 0.80), 0.0, "fridge"),  # stands on the floor beside the table
+}
+SHIRTS = ((90, 60, 50), (60, 60, 60), (40, 90, 120), (110, 110, 100))
+SKIN = (120, 150, 195)
+
+
+def min_jerk(s: Array) -> Array:
+    s = np.clip(s, 0.0, 1.0)
+    return s ** 3 * (10 - 15 * s + 6 * s * s)
+
+
+@dataclass
+class Track:
+    """A piecewise min-jerk path through keyframes (time s, position m)."""
+
+    times: list[float] = field(default_factory=list)
+    points: list[Array] = field(default_factory=list)
+
+    def key(self, t: float, p: Array) -> None:
+        self.times.append(float(t))
+        self.points.append(np.asarray(p, dtype=np.float64))
+
+    def at(self, t: float) -> Array:
+        ts = self.times
+        if t <= ts[0]:
+            return self.points[0].copy()
+        if t >= ts[-1]:
+            return self.points[-1].copy()
+        i = int(np.searchsorted(ts, t, side="right"))
+        s = (t - ts[i - 1]) / max(ts[i] - ts[i - 1], 1e-9)
+        a = float(min_jerk(np.array(s)))
+        return (1 - a) * self.points[i - 1] + a * self.points[i]
+
+
+@dataclass
+class SceneObject:
+    """A rigid object: class, colour, shape, and where it rests at the start."""
+
+    ident: int
+    class_id: str
+    colour: str
+    shape: str
+    size: tuple[float, ...]
+    position: Array  # base centre (cylinder) or centre (sphere), world
+
+    @property
+    def centre(self) -> Array:
+        """The object's centre of volume, world."""
+        if self.shape == "cylinder":
+            return self.position + np.array([0, 0, self.size[1] / 2])
+        return self.position.copy()
+
+    @property
+    def albedo(self) -> Array:
+        return np.array(COLOURS_BGR.get(self.colour) or EXTRA_BGR[self.colour], dtype=np.float64)
+
+
+@dataclass
+class Appliance:
+    """A box with a door on its +y face, hinged at its camera-side edge."""
+
+    ident: int
+    class_id: str
+    centre: Array
+    half: Array
+    max_angle: float
+
+    @property
+    def hinge(self) -> Array:
+        return np.array([self.centre[0] - self.half[0], self.centre[1] + self.half[1], self.centre[2]])
+
+    @property
+    def width(self) -> float:
+        return float(2 * self.half[0])
+
+    def handle(self, angle: float) -> Array:
+        """The handle's position with the door open by ``angle`` radians."""
+        r = self.width - 0.05
+        offset = np.array([np.cos(angle) * r - np.sin(angle) * 0.04, np.sin(angle) * r + np.cos(angle) * 0.04, 0.0])
+        return self.hinge + offset + np.array([0, 0, 0.1 * self.half[2]])
+
+    def door(self, angle: float) -> tuple[Array, Array, Array]:
+        """Door centre, half extents and world_R_door."""
+        rot = rotation_about(np.array([0, 0, 1.0]), angle)
+        local = np.array([self.half[0], 0.015, 0.0])
+        return self.hinge + rot @ local, np.array([self.half[0], 0.015, self.half[2] * 0.97]), rot
+
+
+@dataclass
+class Demo:
+    """A scripted demonstration and its ground truth."""
+
+    scenario: str
+    condition: str
+    instruction: list[str]
+    duration: float
+    person: Array  # standing position on the floor
+    hands: dict[str, Track]
+    objects: list[SceneObject]
+    target: Optional[SceneObject]
+    appliance: Optional[Appliance]
+    hand: str
+    grasp_t: float
+    release_t: float
+    carry: Track  # target centre (pick-place) or door angle in x (open), during contact
+    shirt: tuple[int, int, int]
+    bystander: Optional[Array] = None
+
+    def object_centre(self, obj: SceneObject, t: float) -> Array:
+        """Where an object's centre is at ``t``: the target moves with the hand."""
+        if obj is not self.target or t <= self.grasp_t:
+            return obj.centre
+        return self.carry.at(t)
+
+    def door_angle(self, t: float) -> float:
+        if self.appliance is None or t <= self.grasp_t:
+            return 0.0
+        return float(self.carry.at(t)[0])
+
+
+def _rest(person: Array, side: str) -> Array:
+    lateral = 0.24 if side == "right" else -0.24
+    return person + np.array([-0.22, lateral, 0.92])
+
+
+def _other(side: str) -> str:
+    return "left" if side == "right" else "right"
+
+
+def _place_free(rng: np.random.Generator, taken: list[Array], lo: Array, hi: Array, gap: float) -> Array:
+    for _ in range(200):
+        p = rng.uniform(lo, hi)
+        if all(np.linalg.norm(p[:2] - q[:2]) >= gap for q in taken):
+            return p
+    return rng.uniform(lo, hi)
+
+
+def _pick_place_scene(rng: np.random.Generator, spatial: bool) -> tuple[list[SceneObject], SceneObject]:
+    klass = str(rng.choice(list(KINDS)))
+    shape, size, colours, _ = KINDS[klass]
+    colour = str(rng.choice(colours))
+    lo, hi = np.array([0.80, -0.30, TABLE_Z]), np.array([1.10, 0.30, TABLE_Z])
+    base = _place_free(rng, [], lo, hi, 0.0)
+    if shape == "sphere":
+        base = base + np.array([0, 0, size[0]])
+    target = SceneObject(1, klass, colour, shape, size, base)
+    objects = [target]
+    if spatial:
+        # The same class in another colour, close to the target: the spatial noise that fools a detector.
+        others = [c for c in colours if c != colour] or [c for c in COLOURS_BGR if c != colour]
+        taken = [target.position]
+        near_lo = np.array([max(0.72, base[0] - 0.3), base[1] - 0.3, TABLE_Z])
+        near_hi = np.array([min(1.18, base[0] + 0.3), base[1] + 0.3, TABLE_Z])
+        p = _place_free(rng, taken, near_lo, near_hi, 0.16)
+        objects.append(SceneObject(2, klass, str(rng.choice(others)), shape, size,
+                                   p + (np.array([0, 0, size[0]]) if shape == "sphere" else 0)))
+        taken.append(p)
+        for ident in range(3, 3 + int(rng.integers(2, 4))):
+            k2 = str(rng.choice(list(KINDS)))
+            s2, z2, c2, _ = KINDS[k2]
+            p = _place_free(rng, taken, np.array([0.72, -0.5, TABLE_Z]), np.array([1.18, 0.5, TABLE_Z]), 0.16)
+            taken.append(p)
+            objects.append(SceneObject(ident, k2, str(rng.choice(c2)), s2, z2,
+                                       p + (np.array([0, 0, z2[0]]) if s2 == "sphere" else 0)))
+    return objects, target
+
+
+def _instruction(rng: np.random.Generator, target: SceneObject) -> list[str]:
+    name = str(rng.choice(KINDS[target.class_id][3]))
+    colour = "" if target.colour not in COLOURS_BGR else f"{target.colour} "
+    first = str(rng.choice(["Pick up the {}.", "Now pick up the {}", "Grab the {}", "Okay, so I take the {}"]))
+    second = str(rng.choice(["And place it over there.", "and put it on the other side.", "Then put it down here."]))
+    return [first.format(colour + name), second]
+
+
+def build(scenario: str, condition: str, seed: int) -> Demo:
+    """The scripted demonstration for one scenario, condition and seed."""
+    rng = np.random.default_rng([seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition)])
+    spatial = condition in ("spatial", "both")
+    temporal = condition in ("temporal", "both")
+    hand = str(rng.choice(["left", "right"]))
+    if scenario == "pick-place":
+        objects, target = _pick_place_scene(rng, spatial)
+        appliance = None
+        person = np.array([1.55, float(np.clip(target.position[1], -0.25, 0.25)) - (0.18 if hand == "right" else -0.18), 0.0])
+        contact = target.centre + np.array([0.05, 0, 0.0])
+        instruction = _instruction(rng, target)
+    else:
+        klass = str(rng.choice(list(APPLIANCES)))
+        half, floor, spoken = APPLIANCES[klass]
+        centre = np.array([1.0, -0.55 if klass == "microwave" else -1.08, floor + half[2]])
+        appliance = Appliance(1, klass, centre, np.array(half), float(rng.uniform(1.2, 1.7)))
+        target = None
+        objects = []
+        if spatial:
+            objects, _ = _pick_place_scene(rng, True)
+            objects = [o for o in objects if o.position[1] > -0.1]
+        handle = appliance.handle(0.0)
+        person = np.array([1.6, handle[1] + (0.45 if hand == "left" else 0.2), 0.0])
+        contact = handle
+        instruction = [str(rng.choice(["Open the {}.", "Could you open the {}?", "Now I open the {}"])).format(spoken)]
+    return _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal)
+
+
+def hash_condition(condition: str) -> int:
+    return {"clean": 0, "spatial": 1, "temporal": 2, "both": 3}[condition]
+
+
+def _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal) -> Demo:  # type: ignore[no-untyped-def]
+    tracks = {side: Track() for side in ("left", "right")}
+    for side in tracks:
+        tracks[side].key(0.0, _rest(person, side))
+    t = float(rng.uniform(0.8, 1.3))
+    main = tracks[hand]
+    main.key(t, _rest(person, hand))
+    if temporal:
+        # A fake reach toward the target's area, stopping short, then back.
+        toward = contact - _rest(person, hand)
+        stop = contact - toward / np.linalg.norm(toward) * rng.uniform(0.16, 0.26) + np.array([0, rng.uniform(-0.08, 0.08), 0.08])
+        t += rng.uniform(0.8, 1.1)
+        main.key(t, stop)
+        t += rng.uniform(0.3, 0.6)
+        main.key(t, stop + rng.normal(0, 0.02, 3))
+        t += rng.uniform(0.7, 1.0)
+        main.key(t, _rest(person, hand))
+        t += rng.uniform(0.2, 0.5)
+        main.key(t, _rest(person, hand))
+    approach = contact + np.array([0.08, 0, 0.10])
+    t += rng.uniform(0.7, 1.0)
+    main.key(t, approach)
+    t += rng.uniform(0.3, 0.45)
+    main.key(t, contact)
+    grasp_t = t
+    t += rng.uniform(0.3, 0.6)  # the hand closes before the object moves
+    main.key(t, contact)
+    carry = Track()
+    if appliance is None:
+        start = target.centre
+        dest = _place_free(rng, [o.position for o in objects], np.array([0.78, -0.45, TABLE_Z]),
+                           np.array([1.12, 0.45, TABLE_Z]), 0.32)
+        dest_centre = target.centre - target.position + dest
+        carry.key(grasp_t, start)
+        carry.key(t, start)
+        mid = (start + dest_centre) / 2 + np.array([0, 0, 0.18])
+        t_mid = t + rng.uniform(0.6, 0.9)
+        carry.key(t_mid, mid)
+        t += rng.uniform(1.3, 1.9)
+        carry.key(t, dest_centre)
+        offset = contact - start
+        main.key(t_mid, mid + offset)
+        main.key(t, dest_centre + offset)
+    else:
+        carry.key(grasp_t, np.zeros(3))
+        carry.key(t, np.zeros(3))
+        t0 = t
+        t += rng.uniform(1.4, 2.0)
+        carry.key(t, np.array([appliance.max_angle, 0, 0]))
+        for s in np.linspace(0, 1, 9)[1:]:
+            ts = t0 + s * (t - t0)
+            main.key(ts, appliance.handle(float(carry.at(ts)[0])))
+    rest_t = t
+    t += rng.uniform(0.3, 0.6)  # the hand opens after the object comes to rest
+    main.key(t, main.points[-1])
+    release_t = t
+    t += rng.uniform(0.4, 0.6)
+    main.key(t, main.points[-1] + np.array([0.10, 0, 0.12]))
+    t += rng.uniform(0.6, 0.9)
+    main.key(t, _rest(person, hand))
+    if temporal:
+        # Gestures after the release: the manipulating hand waves above the table.
+        wave = _rest(person, hand) + np.array([-0.25, 0, 0.35])
+        for _ in range(3):
+            t += rng.uniform(0.25, 0.4)
+            main.key(t, wave + np.array([0, rng.uniform(-0.12, 0.12), rng.uniform(-0.05, 0.05)]))
+        t += 0.6
+        main.key(t, _rest(person, hand))
+        # Unrelated movement of the other hand, during the manipulation.
+        other = tracks[_other(hand)]
+        t1 = float(rng.uniform(grasp_t - 1.0, rest_t - 1.0))
+        head = person + np.array([-0.05, 0.18 if _other(hand) == "right" else -0.18, 1.55])
+        other.key(max(t1, 0.2), _rest(person, _other(hand)))
+        other.key(max(t1, 0.2) + 0.8, head)
+        other.key(max(t1, 0.2) + 1.4, head + np.array([0.02, 0, 0.03]))
+        other.key(max(t1, 0.2) + 2.2, _rest(person, _other(hand)))
+    t += rng.uniform(0.6, 1.0)
+    for side in tracks:
+        tracks[side].key(t, tracks[side].points[-1])
+    shirt = SHIRTS[int(rng.integers(len(SHIRTS)))]
+    bystander = np.array([2.6, float(rng.uniform(-1.0, 1.0)), 0.0]) if temporal else None
+    return Demo(scenario, condition, instruction, t, person, tracks, objects, target, appliance, hand,
+                grasp_t, release_t, carry, shirt, bystander)
+
+
+def body_joints(person: Array, tips: dict[str, Array]) -> Array:
+    """32 Kinect joints (world) of a person standing at ``person`` facing -x."""
+    fwd, left, up = np.array([-1.0, 0, 0]), np.array([0, -1.0, 0]), np.array([0, 0, 1.0])
+    base = person + np.array([-0.08, 0, 0])  # a slight lean over the table
+    j = np.zeros((32, 3))
+
+    def at(f: float, l: float, u: float) -> Array:
+        return base + f * fwd + l * left + u * up
+
+    j[0], j[1], j[2], j[3] = at(0.08, 0, 0.95), at(0.1, 0, 1.12), at(0.12, 0, 1.30), at(0.13, 0, 1.47)
+    j[26], j[27] = at(0.15, 0, 1.60), at(0.25, 0, 1.60)
+    j[28], j[29], j[30], j[31] = at(0.23, 0.03, 1.64), at(0.16, 0.07, 1.61), at(0.23, -0.03, 1.64), at(0.16, -0.07, 1.61)
+    for side, sign, (clav, sh, el, wr, hd, tip, th, hip, kn, an, ft) in (
+        ("left", 1.0, (4, 5, 6, 7, 8, 9, 10, 18, 19, 20, 21)),
+        ("right", -1.0, (11, 12, 13, 14, 15, 16, 17, 22, 23, 24, 25)),
+    ):
+        j[clav] = at(0.12, sign * 0.04, 1.43)
+        j[sh] = at(0.12, sign * 0.19, 1.40)
+        j[hip], j[kn] = at(0.08, sign * 0.1, 0.92), at(0.05, sign * 0.1, 0.5)
+        j[an], j[ft] = at(0.0, sign * 0.1, 0.08), at(0.12, sign * 0.1, 0.02)
+        tip_p = tips[side]
+        to_tip = tip_p - j[sh]
+        dist = np.linalg.norm(to_tip)
+        direction = to_tip / max(dist, 1e-6)
+        j[tip] = tip_p
+        j[hd] = tip_p - direction * 0.08
+        j[wr] = j[hd] - direction * 0.07
+        reach = np.linalg.norm(j[wr] - j[sh])
+        upper, fore = 0.29, 0.26
+        a = np.clip((upper ** 2 - fore ** 2 + reach ** 2) / (2 * max(reach, 1e-6)), 0, upper)
+        bend = np.sqrt(max(upper ** 2 - a ** 2, 0.0))
+        outward = sign * left - direction * float(np.dot(sign * left, direction))
+        outward = outward / max(np.linalg.norm(outward), 1e-6)
+        down = -up - direction * float(np.dot(-up, direction))
+        down = down / max(np.linalg.norm(down), 1e-6)
+        elbow_dir = outward * 0.5 + down * 0.87
+        j[el] = j[sh] + (j[wr] - j[sh]) / max(reach, 1e-6) * a + elbow_dir / np.linalg.norm(elbow_dir) * bend
+        j[th] = j[hd] + sign * left * 0.03 + up * 0.01
+    return j

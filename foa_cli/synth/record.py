@@ -1,0 +1,289 @@
+"""Write a scripted demonstration as an Azure Kinect ROS 2 recording.
+
+Topics and frames are those of the Azure Kinect ROS driver and its body
+tracker: images in rgb_camera_link, the skeleton in depth_camera_link (a few
+centimetres and six degrees apart), both hung under camera_base on
+/tf_static, and the robot's head pose world -> camera_base on /tf.
+"""
+
+from __future__ import annotations
+
+import heapq
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from foa_cli.geometry import Array, apply, invert, make_transform, matrix_to_quat, rotation_about
+from foa_cli.recording.writer import RecordingWriter, header
+from foa_cli.synth import demo as demo_mod
+from foa_cli.synth.render import Buffers, Camera, Primitive, draw, empty_buffers, shade
+
+BASE_NS = 1_760_000_000_000_000_000
+OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])  # camera_base_R_optical
+PERSON_ID, BYSTANDER_ID, TABLE_ID = 90, 91, 99
+FALSE_POSITIVE_CLASSES = ("dining table", "cup", "bowl", "bottle", "book", "cell phone", "kite", "sports ball")
+
+
+@dataclass(frozen=True)
+class SynthOptions:
+    """How a demonstration is recorded."""
+
+    width: int = 640
+    height: int = 360
+    rate_hz: float = 5.0
+    skeleton_hz: float = 15.0
+    colour_format: str = "raw"  # raw (bgra8 Image) or jpeg (CompressedImage)
+    detections: bool = True
+    transcript: bool = True
+
+
+def rig(width: int, height: int) -> dict[str, Array]:
+    """Camera poses and intrinsics: world_T_base, base_T_rgb, base_T_depth, K, D."""
+    pitch = np.deg2rad(38.0)
+    world_T_base = make_transform(np.array([0.0, 0.0, 1.5]), matrix_to_quat(rotation_about(np.array([0, 1.0, 0]), pitch)))
+    base_T_rgb = make_transform(np.array([0.0, -0.032, 0.001]), matrix_to_quat(OPTICAL))
+    tilt = rotation_about(np.array([1.0, 0, 0]), np.deg2rad(-6.0))
+    base_T_depth = make_transform(np.array([0.0, 0.0, 0.0]), matrix_to_quat(OPTICAL @ tilt))
+    f = 0.47 * width
+    k = np.array([[f, 0, width / 2 + 1.3], [0, f, height / 2 - 2.1], [0, 0, 1]])
+    d = np.array([0.08, -0.04, 0.0004, -0.0003, 0.005, 0.0, 0.0, 0.0])
+    return {"world_T_base": world_T_base, "base_T_rgb": base_T_rgb, "base_T_depth": base_T_depth, "k": k, "d": d}
+
+
+def _tf(parent: str, child: str, t: Array, stamp: int) -> dict[str, Any]:
+    q = matrix_to_quat(t[:3, :3])
+    return {"header": header(stamp, parent), "child_frame_id": child,
+            "transform": {"translation": dict(zip("xyz", map(float, t[:3, 3]))),
+                          "rotation": dict(zip("xyzw", map(float, q)))}}
+
+
+def _static_scene(d: demo_mod.Demo) -> list[Primitive]:
+    prims = [
+        Primitive("plane", np.array([0, 0, 0.0]), np.array([0, 0, 1.0]), np.array([70, 80, 90.0])),
+        Primitive("plane", np.array([3.2, 0, 0]), np.array([-1.0, 0, 0]), np.array([200, 205, 210.0])),
+        Primitive("box", np.array([0.95, 0, demo_mod.TABLE_Z - 0.02]), np.array([0.42, 0.75, 0.02]),
+                  np.array([70, 120, 165.0]), TABLE_ID),
+    ]
+    for obj in d.objects:
+        if obj is not d.target:
+            prims.append(_object_prim(obj, obj.centre))
+    if d.appliance is not None:
+        a = d.appliance
+        prims.append(Primitive("box", a.centre, a.half, np.array([225, 225, 220.0]), a.ident))
+    return prims
+
+
+def _object_prim(obj: demo_mod.SceneObject, centre: Array) -> Primitive:
+    if obj.shape == "sphere":
+        return Primitive("sphere", centre, np.array(obj.size), obj.albedo, obj.ident)
+    return Primitive("cylinder", centre - np.array([0, 0, obj.size[1] / 2]), np.array(obj.size), obj.albedo, obj.ident)
+
+
+def _person_prims(joints: Array, shirt: tuple[int, int, int], ident: int) -> list[Primitive]:
+    skin, cloth = np.array(demo_mod.SKIN, float), np.array(shirt, float)
+    torso_c = (joints[0] + joints[3]) / 2
+    prims = [Primitive("box", torso_c, np.array([0.1, 0.17, np.linalg.norm(joints[3] - joints[0]) / 2]), cloth, ident),
+             Primitive("sphere", joints[26], np.array([0.1]), skin, ident)]
+    for sh, el, wr, hd, tip in ((5, 6, 7, 8, 9), (12, 13, 14, 15, 16)):
+        for a, b, r, col in ((sh, el, 0.05, cloth), (el, wr, 0.04, skin)):
+            for s in np.linspace(0, 1, 5):
+                prims.append(Primitive("sphere", joints[a] + s * (joints[b] - joints[a]), np.array([r]), col, ident))
+        prims.append(Primitive("sphere", joints[hd], np.array([0.042]), skin, ident))
+        prims.append(Primitive("sphere", (joints[hd] + joints[tip]) / 2, np.array([0.03]), skin, ident))
+    return prims
+
+
+def _bystander_joints(at: Array, t: float) -> Array:
+    tips = {"left": at + np.array([-0.1, -0.3, 0.85 + 0.05 * np.sin(t)]), "right": at + np.array([-0.1, 0.3, 0.85])}
+    return demo_mod.body_joints(at, tips)
+
+
+def _detections(d: demo_mod.Demo, buf: Buffers, rng: np.random.Generator, stamp: int) -> dict[str, Any]:
+    classes = {o.ident: o.class_id for o in d.objects}
+    if d.appliance is not None:
+        classes[d.appliance.ident] = d.appliance.class_id
+    classes[PERSON_ID] = "person"
+    dets = []
+    for ident, klass in classes.items():
+        ys, xs = np.nonzero(buf.ident == ident)
+        if len(xs) < 60 or rng.random() < 0.05:  # too occluded to detect, or simply missed
+            continue
+        x0, x1, y0, y1 = xs.min(), xs.max() + 1, ys.min(), ys.max() + 1
+        w, h = (x1 - x0) * rng.uniform(0.94, 1.06), (y1 - y0) * rng.uniform(0.94, 1.06)
+        cx, cy = (x0 + x1) / 2 + rng.normal(0, 0.02 * w), (y0 + y1) / 2 + rng.normal(0, 0.02 * h)
+        dets.append(_det(stamp, klass, float(np.clip(rng.beta(8, 2), 0.3, 0.99)), cx, cy, w, h))
+    for _ in range(int(rng.poisson(0.4))):
+        w, h = rng.uniform(20, 120, 2)
+        dets.append(_det(stamp, str(rng.choice(FALSE_POSITIVE_CLASSES)), float(rng.uniform(0.3, 0.6)),
+                         rng.uniform(0, buf.t.shape[1]), rng.uniform(0, buf.t.shape[0]), w, h))
+    return {"header": header(stamp, "rgb_camera_link"), "detections": dets}
+
+
+def _det(stamp: int, klass: str, score: float, cx: float, cy: float, w: float, h: float) -> dict[str, Any]:
+    return {"header": header(stamp, "rgb_camera_link"),
+            "results": [{"hypothesis": {"class_id": klass, "score": score},
+                         "pose": {"pose": {"position": {"x": 0.0, "y": 0.0, "z": 0.0},
+                                           "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+                                  "covariance": [0.0] * 36}}],
+            "bbox": {"center": {"position": {"x": float(cx), "y": float(cy)}, "theta": 0.0},
+                     "size_x": float(w), "size_y": float(h)}, "id": ""}
+
+
+def _tips(d: demo_mod.Demo, t: float) -> dict[str, Array]:
+    return {side: d.hands[side].at(t) for side in ("left", "right")}
+
+
+def _camera_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], seed: int) -> Iterator[tuple[int, str, str, dict[str, Any]]]:
+    rng = np.random.default_rng([seed, 11])
+    world_T_rgb = r["world_T_base"] @ r["base_T_rgb"]
+    cam = Camera(opts.width, opts.height, r["k"], r["d"], world_T_rgb)
+    static = empty_buffers(cam)
+    for prim in _static_scene(d):
+        draw(cam, static, prim)
+    info = {"height": opts.height, "width": opts.width, "distortion_model": "rational_polynomial",
+            "d": [float(x) for x in r["d"]], "k": [float(x) for x in r["k"].ravel()],
+            "r": [1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0],
+            "p": [float(r["k"][0, 0]), 0.0, float(r["k"][0, 2]), 0.0, 0.0, float(r["k"][1, 1]), float(r["k"][1, 2]), 0.0, 0.0, 0.0, 1.0, 0.0],
+            "binning_x": 0, "binning_y": 0, "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
+    n = int(d.duration * opts.rate_hz)
+    for i in range(n + 1):
+        t = i / opts.rate_hz
+        stamp = BASE_NS + int(round(t * 1e9))
+        buf = static.copy()
+        for prim in _dynamic_prims(d, t):
+            draw(cam, buf, prim)
+        colour, depth = shade(cam, buf, rng)
+        log = stamp + int(rng.uniform(25e6, 45e6))
+        yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", dict(info, header=header(stamp, "rgb_camera_link"))
+        yield log, *_colour_msg(colour, stamp, opts)
+        yield log + 2_000_000, "/depth_to_rgb/image_raw", "sensor_msgs/Image", {
+            "header": header(stamp + 1_000, "rgb_camera_link"), "height": opts.height, "width": opts.width,
+            "encoding": "16UC1", "is_bigendian": 0, "step": opts.width * 2, "data": depth.tobytes()}
+        if opts.detections:
+            yield log + 60_000_000, "/detections", "vision_msgs/Detection2DArray", _detections(d, buf, rng, stamp)
+
+
+def _colour_msg(colour: np.ndarray, stamp: int, opts: SynthOptions) -> tuple[str, str, dict[str, Any]]:
+    if opts.colour_format == "jpeg":
+        ok, data = cv2.imencode(".jpg", colour, [cv2.IMWRITE_JPEG_QUALITY, 90])
+        return "/rgb/image_raw/compressed", "sensor_msgs/CompressedImage", {
+            "header": header(stamp, "rgb_camera_link"), "format": "jpeg", "data": data.tobytes()}
+    bgra = cv2.cvtColor(colour, cv2.COLOR_BGR2BGRA)
+    return "/rgb/image_raw", "sensor_msgs/Image", {
+        "header": header(stamp, "rgb_camera_link"), "height": opts.height, "width": opts.width,
+        "encoding": "bgra8", "is_bigendian": 0, "step": opts.width * 4, "data": bgra.tobytes()}
+
+
+def _dynamic_prims(d: demo_mod.Demo, t: float) -> list[Primitive]:
+    prims = _person_prims(demo_mod.body_joints(d.person, _tips(d, t)), d.shirt, PERSON_ID)
+    if d.bystander is not None:
+        prims += _person_prims(_bystander_joints(d.bystander, t), (80, 80, 80), BYSTANDER_ID)
+    if d.target is not None:
+        prims.append(_object_prim(d.target, d.object_centre(d.target, t)))
+    if d.appliance is not None:
+        centre, half, rot = d.appliance.door(d.door_angle(t))
+        prims.append(Primitive("box", centre, half, np.array([215, 215, 210.0]), d.appliance.ident, rot))
+        prims.append(Primitive("sphere", d.appliance.handle(d.door_angle(t)), np.array([0.02]),
+                               np.array([60, 60, 60.0]), d.appliance.ident))
+    return prims
+
+
+def _skeleton_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], seed: int) -> Iterator[tuple[int, str, str, dict[str, Any]]]:
+    rng = np.random.default_rng([seed, 12])
+    depth_T_world = invert(r["world_T_base"] @ r["base_T_depth"])
+    n = int(d.duration * opts.skeleton_hz)
+    phase = 0.013
+    for i in range(n + 1):
+        t = i / opts.skeleton_hz + phase
+        if rng.random() < 0.03:  # the tracker drops a sample now and then
+            continue
+        stamp = BASE_NS + int(round(t * 1e9))
+        bodies = [(1, demo_mod.body_joints(d.person, _tips(d, t)))]
+        if d.bystander is not None:
+            bodies.append((2, _bystander_joints(d.bystander, t)))
+        markers = []
+        for body_id, joints in bodies:
+            local = apply(depth_T_world, joints) + rng.normal(0, 0.005, joints.shape)
+            for j, p in enumerate(local):
+                markers.append(_marker(stamp, body_id * 100 + j, p))
+        yield stamp + int(rng.uniform(30e6, 60e6)), "/body_tracking_data", "visualization_msgs/MarkerArray", {"markers": markers}
+
+
+def _marker(stamp: int, ident: int, p: Array) -> dict[str, Any]:
+    return {"header": header(stamp, "depth_camera_link"), "ns": "", "id": ident, "type": 2, "action": 0,
+            "pose": {"position": dict(zip("xyz", map(float, p))), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+            "scale": {"x": 0.05, "y": 0.05, "z": 0.05}, "color": {"r": 0.0, "g": 1.0, "b": 0.0, "a": 1.0},
+            "lifetime": {"sec": 0, "nanosec": 250_000_000}, "frame_locked": False, "points": [], "colors": [],
+            "texture_resource": "", "texture": {"header": header(0, ""), "format": "", "data": b""},
+            "uv_coordinates": [], "text": "", "mesh_resource": "", "mesh_file": {"filename": "", "data": b""},
+            "mesh_use_embedded_materials": False}
+
+
+def _tf_stream(d: demo_mod.Demo, r: dict[str, Array]) -> Iterator[tuple[int, str, str, dict[str, Any]]]:
+    yield BASE_NS, "/tf_static", "tf2_msgs/TFMessage", {"transforms": [
+        _tf("camera_base", "rgb_camera_link", r["base_T_rgb"], BASE_NS),
+        _tf("camera_base", "depth_camera_link", r["base_T_depth"], BASE_NS)]}
+    for i in range(int(d.duration * 10) + 1):
+        stamp = BASE_NS + i * 100_000_000
+        yield stamp + 1_000_000, "/tf", "tf2_msgs/TFMessage", {"transforms": [_tf("world", "camera_base", r["world_T_base"], stamp)]}
+
+
+def _transcript_stream(d: demo_mod.Demo) -> Iterator[tuple[int, str, str, dict[str, Any]]]:
+    times = [0.3, max(d.grasp_t - 0.2, 0.6)]
+    for t, text in zip(times, d.instruction):
+        yield BASE_NS + int(t * 1e9), "/transcript", "std_msgs/String", {"data": text}
+
+
+def truth(d: demo_mod.Demo, name: str, seed: int, opts: SynthOptions) -> dict[str, Any]:
+    """The sidecar ground truth (schema foa.truth/v1); no pipeline stage reads it."""
+    def when(t: float) -> dict[str, Any]:
+        return {"stamp_ns": BASE_NS + int(round(t * 1e9)), "t": round(t, 6)}
+
+    tip_t = np.arange(0, d.duration, 1 / opts.skeleton_hz) + 0.013
+    out: dict[str, Any] = {
+        "schema": "foa.truth/v1", "recording": name, "scenario": d.scenario, "condition": d.condition,
+        "seed": seed, "frame": "world", "start_ns": BASE_NS, "instruction": " ".join(d.instruction),
+        "task": "pick-place" if d.scenario == "pick-place" else "rotate-linkage",
+        "hand": d.hand, "grasp": when(d.grasp_t), "release": when(d.release_t),
+        "objects": [{"id": o.ident, "class_id": o.class_id, "color": o.colour,
+                     "position": [round(float(v), 6) for v in o.centre]} for o in d.objects],
+        "handtip": {"hand": d.hand, "stamps_ns": [BASE_NS + int(round(t * 1e9)) for t in tip_t],
+                    "xyz": [[round(float(v), 5) for v in d.hands[d.hand].at(t)] for t in tip_t]},
+    }
+    if d.target is not None:
+        out["target"] = {"class_id": d.target.class_id, "color": d.target.colour,
+                         "grasp_position": [round(float(v), 6) for v in d.target.centre],
+                         "release_position": [round(float(v), 6) for v in d.carry.points[-1]]}
+    if d.appliance is not None:
+        a = d.appliance
+        out["target"] = {"class_id": a.class_id, "color": None, "position": [round(float(v), 6) for v in a.centre]}
+        out["hinge"] = {"point": [round(float(v), 6) for v in a.hinge], "axis": [0.0, 0.0, 1.0]}
+        out["radius"] = round(float(np.linalg.norm((a.handle(0.0) - a.hinge)[:2])), 6)
+        out["angle"] = round(a.max_angle, 6)
+    return out
+
+
+def synthesize(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> dict[str, Any]:
+    """Write one recording to ``out`` (atomically) and its truth beside it; returns the truth."""
+    d = demo_mod.build(scenario, condition, seed)
+    r = rig(opts.width, opts.height)
+    streams = [_camera_stream(d, opts, r, seed), _skeleton_stream(d, opts, r, seed), _tf_stream(d, r)]
+    if opts.transcript:
+        streams.append(_transcript_stream(d))
+    tmp = out.with_name(out.name + ".part")
+    with RecordingWriter(tmp) as writer:
+        for log, topic, msg_type, msg in heapq.merge(*streams, key=lambda item: item[0]):
+            writer.write(topic, msg_type, msg, log)
+    name = out.stem
+    data = truth(d, name, seed, opts)
+    truth_path = out.with_name(f"{name}.truth.json")
+    tmp_truth = truth_path.with_name(truth_path.name + ".part")
+    tmp_truth.write_text(json.dumps(data, indent=1) + "\n")
+    tmp.replace(out)
+    tmp_truth.replace(truth_path)
+    return data
