@@ -41,3 +41,31 @@ def write_json(path: Path, schema: str, payload: dict[str, Any], config_digest: 
         doc["config_sha256"] = config_digest
     doc.update(payload)
     write_atomic(path, (json.dumps(doc, indent=2, sort_keys=False, ensure_ascii=False) + "\n").encode())
+
+
+# Artifact names inside OUT/NAME/, one per stage.
+PARSE_JSON = "parse.json"
+DETECTIONS_NPZ = "detections.npz"
+SELECT_NPZ = "select.npz"
+SELECT_JSON = "select.json"
+DETECT_JSON = "detect.json"
+TASK_MODEL_YAML = "task_model.yaml"
+
+
+def stage_dir(out: Path, name: str) -> Path:
+    """OUT/NAME/: where a recording's artifacts live."""
+    return out / name
+
+
+def read_json(path: Path, schema: str) -> dict[str, Any]:
+    """A JSON artifact of ``schema``; refuses another major version."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ArtifactError(f"{path}: missing; run the stage that writes it first (or foa run)") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise ArtifactError(f"{path}: not valid JSON ({err}); delete it and rerun the stage") from err
+    found = str(doc.get("schema", ""))
+    if found.rsplit("/", 1)[0] != schema.rsplit("/", 1)[0] or found.split("/v")[-1].split(".")[0] != schema.split("/v")[-1].split(".")[0]:
+        raise ArtifactError(f"{path}: schema {found!r}, this foa reads {schema!r}; rerun the stage with --force")
+    return doc

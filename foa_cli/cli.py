@@ -87,6 +87,83 @@ def inspect_cmd(
         out.print(f"  {name:12} {topic}{how}", highlight=False)
 
 
+class ParserName(str, Enum):
+    auto = "auto"
+    stanza = "stanza"
+    spacy = "spacy"
+
+
+def _language_parser(name: Optional[ParserName]):  # type: ignore[no-untyped-def]
+    from foa_cli.nlp import load_backend
+    from foa_cli.parse import LanguageParser
+
+    resolved = cfg()
+    return LanguageParser(load_backend(name.value if name else resolved.parse.backend), resolved.parse)
+
+
+@app.command("parse")
+def parse_cmd(
+    recording: Optional[Path] = typer.Argument(None, help="A recording whose transcript to parse."),
+    output: Path = typer.Option(Path("out"), "-o", "--out", help="Artifacts go to OUT/NAME/parse.json."),
+    text: Optional[str] = typer.Option(None, "--text", help="The instruction (overrides the transcript)."),
+    from_file: Optional[Path] = typer.Option(None, "--from-file", help="One instruction a line; prints JSON Lines."),
+    parser: Optional[ParserName] = typer.Option(None, "--parser", help="auto (default: parse.backend), stanza or spacy."),
+) -> None:
+    """Task-candidate, target-name and attribute FoA of the instruction (paper III-B-1)."""
+    from foa_cli import stages
+
+    if from_file is not None:
+        if recording is not None or text is not None:
+            raise UsageError("foa parse: --from-file takes neither a recording nor --text")
+        lp = _language_parser(parser)
+        for line in stages.parse_lines(lp, cfg(), from_file):
+            sys.stdout.write(line + "\n")
+        return
+    if recording is None:
+        if text is None:
+            raise UsageError("foa parse: give a recording, --text \"...\", or --from-file FILE")
+        sys.stdout.write(json.dumps(stages.parse_text(_language_parser(parser), cfg(), text), indent=2) + "\n")
+        return
+    path, doc = stages.parse_recording(_language_parser(parser), cfg(), recording, output, text)
+    target = doc["target"]
+    what = f"target {target['name']} {target['attributes'] or ''}".rstrip() if target else "no target"
+    out.print(f"wrote {path}: verbs {doc['verbs']}, {what}", highlight=False)
+
+
+@app.command("parse-bench")
+def parse_bench_cmd(
+    labelled: Path = typer.Option(Path("tests/data/instructions.tsv"), "--labelled", help="Our labelled set (TSV)."),
+    alfred: Path = typer.Option(Path("../shared/instructions/alfred_valid_seen_goals.jsonl"), "--alfred", help="ALFRED goals (JSONL)."),
+    parser: Optional[ParserName] = typer.Option(None, "--parser"),
+    misses: int = typer.Option(0, "--misses", help="Show this many misses per set."),
+) -> None:
+    """Accuracy per field of the language parser, and its speed."""
+    import time
+
+    from foa_cli.parse_bench import load_alfred, load_tsv, score
+
+    t0 = time.perf_counter()
+    lp = _language_parser(parser)
+    load_s = time.perf_counter() - t0
+    table = Table(title=f"language parser: {lp.backend.info.backend} {lp.backend.info.model} {lp.backend.info.version} (loaded in {load_s:.1f} s)")
+    for col in ("set", "instructions", "verbs", "target", "target (head noun)", "color", "instructions/s"):
+        table.add_column(col, justify="left" if col == "set" else "right")
+    for name, path, loader in (("ours", labelled, load_tsv), ("ALFRED valid_seen", alfred, load_alfred)):
+        if not path.exists():
+            err.print(f"[yellow]skipped[/] {name}: {path} not found", highlight=False)
+            continue
+        items = loader(path)
+        t0 = time.perf_counter()
+        result = score(lp, items)
+        rate = len(items) / max(time.perf_counter() - t0, 1e-9)
+        cells = [f"{100 * result.accuracy(k):.1f}%" if k in result.labelled else "—"
+                 for k in ("verbs", "target", "target (head noun)", "color")]
+        table.add_row(name, str(len(items)), *cells, f"{rate:.0f}")
+        for miss in result.misses[:misses]:
+            err.print(f"  {name} miss {miss['failed']}: {miss['text']!r} -> {miss['got']['verbs']} {miss['got']['target']}", highlight=False)
+    out.print(table)
+
+
 class Scenario(str, Enum):
     pick_place = "pick-place"
     open = "open"

@@ -51,8 +51,21 @@ class RecordingConfig:
 
 
 @dataclass(frozen=True)
+class ParseConfig:
+    backend: str
+    verbs: dict[str, str]
+    object_tasks: dict[str, dict[str, str]]
+    colors: tuple[str, ...]
+    names: tuple[str, ...]
+    quantity_nouns: tuple[str, ...]
+    part_nouns: tuple[str, ...]
+    fillers: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class Config:
     recording: RecordingConfig
+    parse: ParseConfig
     source: tuple[str, ...] = field(default=(), compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -168,6 +181,8 @@ def _check_ranges(cfg: Config) -> None:
         raise ConfigError("config key recording.depth_pair_tolerance_s must be > 0")
     if rec.skeleton_max_gap_s <= 0:
         raise ConfigError("config key recording.skeleton_max_gap_s must be > 0")
+    if cfg.parse.backend not in ("auto", "stanza", "spacy"):
+        raise ConfigError(f"config key parse.backend: expected auto, stanza or spacy, got {cfg.parse.backend!r}")
     for key in ("handtip_left", "handtip_right"):
         if not 0 <= getattr(rec, key) < 32:
             raise ConfigError(f"config key recording.{key} must be a joint index 0..31")

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pytest
@@ -12,7 +14,7 @@ from foa_cli.config import Config, load_config
 from foa_cli.recording.writer import RecordingWriter, header
 
 ROOT = Path(__file__).resolve().parent.parent
-SHARED = ROOT.parent / "shared"
+SHARED = Path(os.environ.get("FOA_SHARED", ROOT.parent / "shared"))
 CONFORMANCE = SHARED / "fixtures" / "mcap-conformance"
 ROSBAG2 = SHARED / "fixtures" / "rosbag2"
 SAMPLES = ROOT / "recordings"

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, Optional
+from typing import Optional
 
 from foa_cli.config import Topics
 from foa_cli.errors import AmbiguousTopicError, MissingTopicError

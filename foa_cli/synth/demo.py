@@ -330,8 +330,8 @@ def body_joints(person: Array, tips: dict[str, Array]) -> Array:
     base = person + np.array([-0.08, 0, 0])  # a slight lean over the table
     j = np.zeros((32, 3))
 
-    def at(f: float, l: float, u: float) -> Array:
-        return base + f * fwd + l * left + u * up
+    def at(f: float, side: float, u: float) -> Array:
+        return base + f * fwd + side * left + u * up
 
     j[0], j[1], j[2], j[3] = at(0.08, 0, 0.95), at(0.1, 0, 1.12), at(0.12, 0, 1.30), at(0.13, 0, 1.47)
     j[26], j[27] = at(0.15, 0, 1.60), at(0.25, 0, 1.60)

@@ -146,7 +146,7 @@ class Buffers:
     albedo: Array
     ident: NDArray[np.int32]
 
-    def copy(self) -> "Buffers":
+    def copy(self) -> Buffers:
         return Buffers(self.t.copy(), self.normal.copy(), self.albedo.copy(), self.ident.copy())
 
 

@@ -26,6 +26,7 @@ def _streaming_counts(path: Path) -> dict[int, int]:
 
 
 def test_fixtures_are_present() -> None:
+    assert CONFORMANCE.is_dir(), f"MCAP conformance fixtures not found at {CONFORMANCE}; set FOA_SHARED"
     assert len(CONFORMANCE_FILES) == 416
     assert len(ROSBAG2_FILES) == 20
 

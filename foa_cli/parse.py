@@ -1,0 +1,335 @@
+"""The language parser (paper III-B-1): task-candidate, target-name and attribute FoA.
+
+From the transcribed instruction it finds the task-related verbs (the
+task-candidate FoA), the accusative object of those verbs (the target-name
+FoA) and that object's colour (the attribute FoA), on the dependency tree of a
+real parser. Beyond the paper it resolves pronouns, coordination, phrasal
+verbs, quantity and part nouns, relative clauses and contrast, and reads size
+and position when they are said.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import defaultdict
+from dataclasses import dataclass, field
+from typing import Any, Optional, Union
+
+from foa_cli.config import ParseConfig
+from foa_cli.nlp import Backend, ParserInfo, Token, describe
+
+SCHEMA = "foa.parse/v1"
+_REFERRING = {"it", "them", "this", "that", "these", "those"}
+# Verbs whose prepositional phrase says where the object is now, not where it goes.
+_ACQUIRE = {"pick", "lift", "grab", "grasp", "take", "get", "fetch", "open", "close", "shut", "rotate", "turn",
+            "pull", "push", "slide"}
+SIZES = {"small": "small", "little": "small", "tiny": "small", "smaller": "small", "smallest": "small",
+         "big": "large", "large": "large", "huge": "large", "bigger": "large", "biggest": "large",
+         "larger": "large", "largest": "large", "tall": "tall", "taller": "tall", "tallest": "tall",
+         "short": "short", "shorter": "short", "shortest": "short"}
+POSITIONS = {"left": "left", "leftmost": "left", "right": "right", "rightmost": "right", "middle": "middle",
+             "center": "middle", "centre": "middle", "central": "middle", "front": "front", "back": "back",
+             "rear": "back", "nearest": "near", "closest": "near", "near": "near", "farthest": "far",
+             "furthest": "far", "far": "far"}
+_PLACEHOLDER = "cup"
+_PLURALIA = {"scissors", "tongs", "pliers", "tweezers", "pants", "jeans", "trousers", "binoculars", "shorts"}
+# A verb in these relations describes a noun ("a washed plate") or a clause, not an instruction.
+_NOT_INSTRUCTED = {"amod", "acl", "acl:relcl", "compound", "nmod", "nsubj", "csubj"}
+_MODIFIERS = ("amod", "compound", "nmod", "nummod", "advmod", "acl", "det", "conj")
+_CLAUSE_BOUNDARY = {"VERB", "ADP", "SCONJ", "CCONJ", "PUNCT"}
+
+
+@dataclass(frozen=True)
+class Target:
+    """The target-name FoA with its attribute FoA."""
+
+    name: str
+    attributes: dict[str, Union[str, list[str]]] = field(default_factory=dict)
+    part: Optional[str] = None
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"name": self.name, "attributes": dict(self.attributes)}
+        if self.part:
+            out["part"] = self.part
+        return out
+
+
+@dataclass(frozen=True)
+class TaskCandidate:
+    """One task-related verb, its object, and the task type the knowledge base gives."""
+
+    verb: str
+    object: Optional[Target]
+    type: str
+
+
+@dataclass(frozen=True)
+class ParseResult:
+    """The language parser's output for one instruction."""
+
+    text: str
+    verbs: list[str]
+    target: Optional[Target]
+    tasks: list[TaskCandidate]
+    parser: ParserInfo
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "schema": SCHEMA, "text": self.text, "verbs": self.verbs,
+            "target": self.target.to_dict() if self.target else None,
+            "tasks": [{"verb": t.verb, "object": t.object.to_dict() if t.object else None, "type": t.type}
+                      for t in self.tasks],
+            "parser": describe(self.parser),
+        }
+
+
+# -- text preparation ------------------------------------------------------------------
+def prepare(text: str, kb: ParseConfig) -> tuple[str, dict[int, str]]:
+    """Text as the parser should see it, and the multi-word names by character offset.
+
+    Fillers go; a transcript in capitals is lower-cased (taggers read capitals
+    as proper nouns); a sentence that opens with a task verb gets "please"
+    before it, so the verb is not tagged a noun; known multi-word names
+    become one placeholder noun that the parser cannot split.
+    """
+    out = text.strip()
+    if kb.fillers:
+        out = re.sub(r"\b(" + "|".join(map(re.escape, kb.fillers)) + r")\b[,.]?\s*", "", out, flags=re.I)
+    letters = [c for c in out if c.isalpha()]
+    if letters and sum(c.isupper() for c in letters) / len(letters) > 0.7:
+        out = out.lower()
+    verbs = "|".join(sorted(map(re.escape, kb.verbs), key=len, reverse=True))
+    out = re.sub(rf"(^|[.!?;]\s+)({verbs})\b", lambda m: f"{m.group(1)}please {m.group(2).lower()}", out, flags=re.I)
+    names: dict[int, str] = {}
+    if kb.names:
+        pattern = re.compile(r"\b(" + "|".join(sorted(map(re.escape, kb.names), key=len, reverse=True)) + r")(s?)\b", re.I)
+        pieces, pos = [], 0
+        for m in pattern.finditer(out):
+            pieces.append(out[pos:m.start()])
+            offset = sum(len(p) for p in pieces)
+            names[offset] = m.group(1).lower()
+            pieces.append(_PLACEHOLDER + m.group(2))
+            pos = m.end()
+        pieces.append(out[pos:])
+        out = "".join(pieces)
+    return out, names
+
+
+# -- the dependency tree ---------------------------------------------------------------
+class Tree:
+    """Children and relation helpers over one parsed text, for both schemes."""
+
+    def __init__(self, tokens: list[Token], names: dict[int, str]) -> None:
+        self.tokens = tokens
+        self.names = {t.i: names[t.idx] for t in tokens if t.idx in names}
+        self.kids: dict[int, list[Token]] = defaultdict(list)
+        for t in tokens:
+            if t.head >= 0:
+                self.kids[t.head].append(t)
+
+    def children(self, t: Token, *deps: str) -> list[Token]:
+        return [c for c in self.kids[t.i] if not deps or c.dep in deps or c.dep.split(":")[0] in deps]
+
+    def preps(self, t: Token) -> list[tuple[str, Token]]:
+        """(preposition, its object) of the phrases attached to ``t``."""
+        out = []
+        for c in self.kids[t.i]:
+            if c.dep == "prep":  # spaCy: head -prep-> of -pobj-> noun
+                out += [(c.lower, p) for p in self.children(c, "pobj")]
+            elif c.dep.split(":")[0] in ("obl", "nmod"):  # UD: head -obl-> noun -case-> of
+                case = self.children(c, "case")
+                if case:
+                    out.append((case[0].lower, c))
+        return out
+
+    def of_object(self, t: Token) -> Optional[Token]:
+        return next((p for adp, p in self.preps(t) if adp == "of"), None)
+
+
+def _object(tree: Tree, v: Token) -> Optional[Token]:
+    """The accusative object of verb ``v``, shared across coordinated verbs."""
+    objs = [c for c in tree.children(v, "obj") if c.lower != "please"]
+    if objs:
+        return objs[0]
+    for c in tree.children(v, "conj"):
+        if c.upos == "VERB" and c.i > v.i:
+            shared = [o for o in tree.children(c, "obj")]
+            if shared:
+                return shared[0]
+    if v.dep == "conj" and v.head >= 0 and tree.tokens[v.head].upos == "VERB":
+        inherited = tree.children(tree.tokens[v.head], "obj")
+        if inherited and inherited[0].i < v.i:
+            return inherited[0]
+    for t in tree.tokens[v.i + 1:]:  # a misattached object: the first noun of the verb's own clause
+        if t.sent != v.sent or t.upos in _CLAUSE_BOUNDARY and t.dep not in ("compound:prt",):
+            if t.dep == "compound:prt" or (t.upos == "ADP" and t.dep in ("compound:prt", "prt")):
+                continue
+            break
+        if t.upos in ("NOUN", "PROPN") or t.lower in _REFERRING:
+            return _head_of_phrase(tree, t)
+    return None
+
+
+def _head_of_phrase(tree: Tree, t: Token) -> Token:
+    while t.dep == "compound" and t.head >= 0 and tree.tokens[t.head].upos in ("NOUN", "PROPN"):
+        t = tree.tokens[t.head]
+    return t
+
+
+def _words(tree: Tree, kb: ParseConfig, head: Token) -> list[str]:
+    """Compound modifiers of ``head`` (recursively), left to right, without attribute words."""
+    out = []
+    for c in sorted(tree.children(head, "compound"), key=lambda c: c.i):
+        if c.i > head.i or c.upos not in ("NOUN", "PROPN") or c.lemma in kb.quantity_nouns:
+            continue
+        if c.lower in kb.colors or c.lower in SIZES or c.lower in POSITIONS:
+            continue
+        out += _words(tree, kb, c) + [tree.names.get(c.i, c.lower)]
+    return out
+
+
+def _name(tree: Tree, kb: ParseConfig, noun: Token) -> tuple[Optional[str], Optional[str], Token]:
+    """Name (compounds and head lemma), part noun, and the token that carries the name.
+
+    A bare quantity noun ("take a slice") has no name of its own: None.
+    """
+    if noun.i in tree.names:
+        return tree.names[noun.i], None, noun
+    lemma = noun.lemma
+    if lemma in kb.quantity_nouns or lemma in kb.part_nouns:
+        part = lemma if lemma in kb.part_nouns else None
+        inner = tree.of_object(noun)
+        if inner is not None:
+            name, inner_part, carrier = _name(tree, kb, inner)
+            return name, part or inner_part, carrier
+        words = _words(tree, kb, noun)
+        if words:
+            return " ".join(words), part, noun
+        if part is None:
+            return None, None, noun
+    head = noun.lower if noun.lower in _PLURALIA else lemma
+    return " ".join(_words(tree, kb, noun) + [head]), None, noun
+
+
+def _negated_after(tree: Tree, noun: Token, other: Token) -> bool:
+    lo, hi = sorted((noun.i, other.i))
+    return any(t.lower in ("not", "n't", "except", "instead") for t in tree.tokens[lo:hi + 1])
+
+
+def _attribute_words(tree: Tree, noun: Token) -> list[Token]:
+    """Words that may describe ``noun``: its modifiers, relative clauses, appositions."""
+    words: list[Token] = []
+    for c in tree.kids[noun.i]:
+        base = c.dep.split(":")[0]
+        if base in ("amod", "compound", "nummod", "advmod") or c.dep == "nmod:npmod":
+            words.append(c)
+            words += [x for x in tree.children(c, "conj")]
+        elif c.dep == "acl:relcl" or base == "acl":
+            words.append(c)
+            for x in tree.kids[c.i]:
+                if x.dep.split(":")[0] in ("acomp", "attr", "xcomp", "amod", "oprd", "conj", "advmod"):
+                    words.append(x)
+                    words += tree.children(x, "conj")
+            words += [p for _, p in tree.preps(c)]
+        elif base == "appos" and not _negated_after(tree, noun, c):
+            words += _attribute_words(tree, c)
+    for adp, p in tree.preps(noun):
+        if adp in ("on", "to", "at", "in", "from", "near", "by", "toward", "towards"):
+            words.append(p)
+            words += tree.children(p, "amod", "compound")
+    return words
+
+
+def _attributes(tree: Tree, kb: ParseConfig, noun: Token, carrier: Token, verb: Optional[Token]) -> dict[str, Any]:
+    words = _attribute_words(tree, noun) + (_attribute_words(tree, carrier) if carrier is not noun else [])
+    if verb is not None and verb.lemma in _ACQUIRE:
+        for adp, p in tree.preps(verb):
+            if adp in ("on", "to", "at", "in", "from", "near", "by"):
+                words += [p] + tree.children(p, "amod", "compound")
+    colors: list[str] = []
+    attrs: dict[str, Any] = {}
+    for w in sorted(set(words), key=lambda t: t.i):
+        lower = w.lower
+        if lower in kb.colors and lower not in colors:
+            colors.append(lower)
+        elif lower in SIZES and w.upos in ("ADJ", "NOUN", "PROPN", "ADV"):
+            attrs.setdefault("size", SIZES[lower])
+        elif lower in POSITIONS and w.upos in ("ADJ", "NOUN", "PROPN", "ADV"):
+            attrs.setdefault("position", POSITIONS[lower])
+    if colors:
+        attrs = {"color": colors[0] if len(colors) == 1 else colors, **attrs}
+    return attrs
+
+
+def _refine(kb: ParseConfig, task: str, name: Optional[str]) -> str:
+    """The object refines the task: opening a drawer is a slide, not a rotation."""
+    table = kb.object_tasks.get(task, {})
+    if name:
+        for key in (name, name.split()[-1]):
+            if key in table:
+                return table[key]
+    return task
+
+
+def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConfig, info: ParserInfo) -> ParseResult:
+    """The FoA filters of one parsed instruction."""
+    tree = Tree(tokens, names)
+    history: list[tuple[Target, Token]] = []
+    tasks: list[TaskCandidate] = []
+    target: Optional[Target] = None
+    for v in tokens:
+        if v.upos != "VERB" or v.dep in _NOT_INSTRUCTED:
+            continue
+        obj = _object(tree, v)
+        resolved = _resolve(tree, kb, obj, v, history) if obj is not None else None
+        if resolved is not None and obj is not None and obj.lower not in _REFERRING and obj.lemma != "one":
+            history.append((resolved, obj))
+        if v.lemma in kb.verbs:
+            tasks.append(TaskCandidate(v.lemma, resolved, _refine(kb, kb.verbs[v.lemma], resolved.name if resolved else None)))
+            if target is None and resolved is not None:
+                target = resolved
+    return ParseResult(text, [t.verb for t in tasks], target, tasks, info)
+
+
+def _resolve(tree: Tree, kb: ParseConfig, obj: Token, verb: Token, history: list[tuple[Target, Token]]) -> Optional[Target]:
+    if obj.lower in _REFERRING or obj.lemma == "one" or obj.upos == "PRON":
+        antecedent = history[-1][0] if history else _preceding_noun(tree, kb, obj)
+        if antecedent is None:
+            return None
+        own = _attributes(tree, kb, obj, obj, verb)
+        return Target(antecedent.name, {**antecedent.attributes, **own}, antecedent.part)
+    name, part, carrier = _name(tree, kb, obj)
+    own = _attributes(tree, kb, obj, carrier, verb)
+    if name is None:  # "a slice": of what was named before
+        if not history:
+            return None
+        antecedent = history[-1][0]
+        return Target(antecedent.name, {**antecedent.attributes, **own}, antecedent.part)
+    return Target(name, own, part)
+
+
+def _preceding_noun(tree: Tree, kb: ParseConfig, obj: Token) -> Optional[Target]:
+    for t in reversed(tree.tokens[: obj.i]):
+        if t.upos in ("NOUN", "PROPN") and t.dep != "compound":
+            name, part, carrier = _name(tree, kb, t)
+            if name is not None:
+                return Target(name, _attributes(tree, kb, t, carrier, None), part)
+    return None
+
+
+class LanguageParser:
+    """The language parser: one backend loaded once, many instructions."""
+
+    def __init__(self, backend: Backend, kb: ParseConfig) -> None:
+        self.backend = backend
+        self.kb = kb
+
+    def parse_many(self, texts: list[str]) -> list[ParseResult]:
+        """ParseResults of ``texts``, in order."""
+        prepared = [prepare(t, self.kb) for t in texts]
+        parsed = self.backend.parse([p for p, _ in prepared])
+        return [analyse(text, toks, names, self.kb, self.backend.info)
+                for text, (_, names), toks in zip(texts, prepared, parsed)]
+
+    def parse(self, text: str) -> ParseResult:
+        return self.parse_many([text])[0]
