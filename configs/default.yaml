@@ -84,3 +84,46 @@ parse:
   quantity_nouns: [set, piece, slice, bunch, pair, couple, handful, bit, chunk, bar, pack, packet, loaf, bag, stack, pile, lot, wedge, cluster, head, section, half]  # (list) "two sets of keys" targets the keys
   part_nouns: [door, handle, lid, cap, knob, top]     # (list) "the door of the fridge" targets the fridge
   fillers: [um, uh, er, erm, hmm, uhm, mm]            # (list) dropped before parsing
+
+select:
+  detector: auto               # (str) auto | recorded | ssd-coco | onnx; auto takes the recording's /detections, else ssd-coco
+  min_score: 0.3               # (float) detections scoring less are ignored
+  voxel_size_m: 0.15           # (float) voxel edge (paper III-B-2); index = floor(position / size) in the environment frame
+  detection_tolerance_s: 0.05  # (float) a recorded detection belongs to the colour frame nearest in stamp, within this
+  depth_band_m: 0.06           # (float) object points lie within this of the object's depth, or of half its size when larger
+  min_points: 12               # (int) a detection with fewer valid depth points has no 3D position
+  body_radius_m: 0.08          # (float) depth points this near the demonstrator's bones are the demonstrator, not the object
+  background_ring_px: 6        # (int) width of the ring around a box whose colour is taken as the background's
+  color_min_saturation: 0.25   # (float) HSV saturation below which a pixel votes black, white or none, not a hue
+  color_black_value: 0.22      # (float) HSV value below which a pixel votes black
+  color_white_value: 0.70      # (float) HSV value above which an unsaturated pixel votes white
+  # The target name matches the detector's classes through these (name or head noun -> class).
+  synonyms: {mug: cup, coffee mug: cup, tea cup: cup, teacup: cup, glass: cup, coffee cup: cup, paper cup: cup,
+             fridge: refrigerator, water bottle: bottle, wine bottle: bottle, spray bottle: bottle,
+             mustard bottle: bottle, television: tv, phone: cell phone, remote control: remote, sofa: couch,
+             table: dining table, plant: potted plant, microwave oven: microwave, doughnut: donut}
+  ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
+    input_width: 534            # (int) network input; 534x300 keeps a 16:9 frame's aspect ratio
+    input_height: 300           # (int)
+    hand_crops: true            # (bool) also run on native-resolution crops around the projected hand tips, and merge
+    crop_px: 300                # (int) side of a hand crop, colour pixels
+    nms_iou: 0.5                # (float) boxes of one class overlapping more than this are merged
+    threads: 2                  # (int) OpenCV threads
+  onnx:                         # a user's own detector exported to ONNX (YOLOv5/YOLOv8 output layout)
+    model: ""                   # (str) path to the .onnx file
+    classes: []                 # (list) class names in output order
+    input_size: 640             # (int) square network input
+    layout: yolov8              # (str) yolov8 (1 x (4+C) x N) or yolov5 (1 x N x (5+C))
+
+detect:
+  max_hand_distance_m: 0.2     # (float) Eq. 1 candidates farther than this from the hand tip are ignored (paper III-B-3)
+  existence_threshold: 0.5     # (float) existence probability criterion for grasp and release (paper III-B-3)
+  window_fraction: 0.1         # (float) existence probability smoothing window, fraction of the demonstration (paper Fig. 4)
+  min_detections: 2            # (int) a voxel needs more than one target detection (paper III-B-3)
+  location: points             # (str) points: voxels occupied by the target's points; centroid: the voxel of each detection's mean (the paper)
+  min_voxel_points: 8          # (int) points of one detection that make a voxel occupied (location: points)
+  contact_margin_m: 0.03       # (float) contact lasts while the hand stays within this of its closest approach
+  smooth_samples: 3            # (int) median filter over hand-object distance samples
+
+encode:
+  waypoint_spacing_m: 0.05     # (float) the pick-place trajectory is discretized to waypoints this far apart

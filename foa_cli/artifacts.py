@@ -69,3 +69,42 @@ def read_json(path: Path, schema: str) -> dict[str, Any]:
     if found.rsplit("/", 1)[0] != schema.rsplit("/", 1)[0] or found.split("/v")[-1].split(".")[0] != schema.split("/v")[-1].split(".")[0]:
         raise ArtifactError(f"{path}: schema {found!r}, this foa reads {schema!r}; rerun the stage with --force")
     return doc
+
+
+def write_npz(path: Path, arrays: dict[str, Any]) -> None:
+    """A deterministic .npz (fixed zip timestamps), written atomically."""
+    import io
+    import zipfile
+
+    import numpy as np
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name in sorted(arrays):
+            member = io.BytesIO()
+            np.lib.format.write_array(member, np.asarray(arrays[name]), allow_pickle=False)
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            zf.writestr(info, member.getvalue())
+    write_atomic(path, buf.getvalue())
+
+
+def read_npz(path: Path) -> dict[str, Any]:
+    """Every array of an .npz artifact."""
+    import numpy as np
+
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {k: data[k] for k in data.files}
+    except FileNotFoundError:
+        raise ArtifactError(f"{path}: missing; run the stage that writes it first (or foa run)") from None
+    except (OSError, ValueError) as err:
+        raise ArtifactError(f"{path}: not a readable .npz ({err}); delete it and rerun the stage") from err
+
+
+def digest(*parts: Any) -> str:
+    """sha256 (16 hex digits) of JSON-serialisable parts: keys a stage's cache."""
+    import hashlib
+
+    text = json.dumps(parts, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]

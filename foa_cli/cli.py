@@ -64,7 +64,7 @@ def inspect_cmd(
     salvage: bool = typer.Option(False, "--salvage", help="Read the readable part of a truncated file."),
 ) -> None:
     """Topics, types, counts, rates, duration, and which roles were found."""
-    from foa_cli.inspect import inspect
+    from foa_cli.inspection import inspect
     from foa_cli.recording.reader import Recording
 
     info = inspect(Recording(recording, cfg().recording, salvage=salvage or None))
@@ -110,7 +110,7 @@ def parse_cmd(
     parser: Optional[ParserName] = typer.Option(None, "--parser", help="auto (default: parse.backend), stanza or spacy."),
 ) -> None:
     """Task-candidate, target-name and attribute FoA of the instruction (paper III-B-1)."""
-    from foa_cli import stages
+    from foa_cli import pipeline as stages
 
     if from_file is not None:
         if recording is not None or text is not None:

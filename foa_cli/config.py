@@ -63,9 +63,65 @@ class ParseConfig:
 
 
 @dataclass(frozen=True)
+class SsdConfig:
+    input_width: int
+    input_height: int
+    hand_crops: bool
+    crop_px: int
+    nms_iou: float
+    threads: int
+
+
+@dataclass(frozen=True)
+class OnnxConfig:
+    model: str
+    classes: tuple[str, ...]
+    input_size: int
+    layout: str
+
+
+@dataclass(frozen=True)
+class SelectConfig:
+    detector: str
+    min_score: float
+    voxel_size_m: float
+    detection_tolerance_s: float
+    depth_band_m: float
+    min_points: int
+    body_radius_m: float
+    background_ring_px: int
+    color_min_saturation: float
+    color_black_value: float
+    color_white_value: float
+    synonyms: dict[str, str]
+    ssd: SsdConfig
+    onnx: OnnxConfig
+
+
+@dataclass(frozen=True)
+class DetectConfig:
+    max_hand_distance_m: float
+    existence_threshold: float
+    window_fraction: float
+    min_detections: int
+    location: str
+    min_voxel_points: int
+    contact_margin_m: float
+    smooth_samples: int
+
+
+@dataclass(frozen=True)
+class EncodeConfig:
+    waypoint_spacing_m: float
+
+
+@dataclass(frozen=True)
 class Config:
     recording: RecordingConfig
     parse: ParseConfig
+    select: SelectConfig
+    detect: DetectConfig
+    encode: EncodeConfig
     source: tuple[str, ...] = field(default=(), compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -183,6 +239,21 @@ def _check_ranges(cfg: Config) -> None:
         raise ConfigError("config key recording.skeleton_max_gap_s must be > 0")
     if cfg.parse.backend not in ("auto", "stanza", "spacy"):
         raise ConfigError(f"config key parse.backend: expected auto, stanza or spacy, got {cfg.parse.backend!r}")
+    choices = {"select.detector": (cfg.select.detector, ("auto", "recorded", "ssd-coco", "onnx")),
+               "detect.location": (cfg.detect.location, ("points", "centroid")),
+               "select.onnx.layout": (cfg.select.onnx.layout, ("yolov8", "yolov5"))}
+    for key, (value, allowed) in choices.items():
+        if value not in allowed:
+            raise ConfigError(f"config key {key}: expected one of {', '.join(allowed)}, got {value!r}")
+    positive = {"select.voxel_size_m": cfg.select.voxel_size_m, "detect.max_hand_distance_m": cfg.detect.max_hand_distance_m,
+                "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.depth_band_m": cfg.select.depth_band_m}
+    for key, value in positive.items():
+        if not value > 0:
+            raise ConfigError(f"config key {key} must be > 0, got {value}")
+    for key, value in {"detect.existence_threshold": cfg.detect.existence_threshold,
+                       "detect.window_fraction": cfg.detect.window_fraction, "select.min_score": cfg.select.min_score}.items():
+        if not 0 <= value <= 1:
+            raise ConfigError(f"config key {key} must be within 0..1, got {value}")
     for key in ("handtip_left", "handtip_right"):
         if not 0 <= getattr(rec, key) < 32:
             raise ConfigError(f"config key recording.{key} must be a joint index 0..31")

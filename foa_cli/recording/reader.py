@@ -7,6 +7,7 @@ from the recording's first message.
 
 from __future__ import annotations
 
+import hashlib
 from collections import Counter, deque
 from collections.abc import Iterator
 from functools import cached_property
@@ -83,6 +84,23 @@ class Recording:
     def end_ns(self) -> int:
         ends = [s.end_ns for s in self.scans if s.end_ns is not None]
         return max(ends) if ends else 0
+
+    def fingerprint(self) -> str:
+        """A content fingerprint of the recording's files: their sizes, heads and tails.
+
+        The tail holds the MCAP summary (chunk indexes, statistics), so an edit
+        anywhere that changes the file's layout changes the fingerprint,
+        without reading gigabytes.
+        """
+        h = hashlib.sha256()
+        for f in self.files:
+            size = f.stat().st_size
+            with f.open("rb") as fh:
+                h.update(str(size).encode())
+                h.update(fh.read(65536))
+                fh.seek(max(size - 1_048_576, 0))
+                h.update(fh.read())
+        return h.hexdigest()[:16]
 
     def t(self, stamp_ns: Any) -> Any:
         """Seconds from the recording's start of stamp(s) in ns."""

@@ -191,6 +191,8 @@ def _pick_place_scene(rng: np.random.Generator, spatial: bool) -> tuple[list[Sce
         for ident in range(3, 3 + int(rng.integers(2, 4))):
             k2 = str(rng.choice(list(KINDS)))
             s2, z2, c2, _ = KINDS[k2]
+            # Never the target's twin: the instruction must single the target out.
+            c2 = tuple(c for c in c2 if (k2, c) != (klass, colour)) or tuple(c for c in COLOURS_BGR if c != colour)
             p = _place_free(rng, taken, np.array([0.72, -0.5, TABLE_Z]), np.array([1.18, 0.5, TABLE_Z]), 0.16)
             taken.append(p)
             objects.append(SceneObject(ident, k2, str(rng.choice(c2)), s2, z2,

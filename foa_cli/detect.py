@@ -1,0 +1,269 @@
+"""The grasp-release detector (paper III-B-3): the grasp-release FoA.
+
+For every voxel holding more than one target detection, Eq. 1 gives the
+moment T_i each hand tip comes nearest to the target's position there; the
+target's existence probability in the voxel before and after T_i says whether
+that moment is a grasp, a release, or unrelated.
+
+Beyond the paper:
+- Eq. 1's argmin falls anywhere in the dwell while the hand holds a still
+  object. The grasp is taken where contact begins: the start of the run of
+  samples around T_i in which the hand stays within ``contact_margin_m`` of its
+  closest approach; the release where that run ends.
+- ``location: points`` (the default) places the target by the voxels its depth
+  points occupy, not only by the voxel of their mean, so a large object (a
+  fridge) is near the handle the hand holds, and a door that swings away
+  empties the voxel it left. ``location: centroid`` is the paper's rule; then
+  the distance threshold grows by the object's extent.
+- Several grasp candidates: the one with the strongest evidence
+  (p_before - p_after) wins, ties to the nearer hand. The release is chosen
+  with it: the same hand, contact ending after the grasp's begins; a release
+  before the grasp is never paired with it. Without such a pair, the best
+  grasp and the best release stand alone (and foa run refuses the task).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+from numpy.typing import NDArray
+
+from foa_cli.config import DetectConfig
+from foa_cli.geometry import Array
+
+HANDS = ("left", "right")
+
+
+@dataclass(frozen=True)
+class Locations:
+    """Where the target was seen: per observation, its detection, voxel, centroid (env, m)."""
+
+    det_stamp_ns: NDArray[np.int64]  # per target detection
+    det_extent: Array  # per target detection, m
+    obs_det: NDArray[np.int64]  # per observation: index into the detections
+    obs_voxel: NDArray[np.int64]  # per observation, 3
+    obs_centroid: Array  # per observation, 3
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One T_i of Eq. 1 with its classification."""
+
+    voxel: tuple[int, int, int]
+    hand: str
+    stamp_ns: int  # T_i: the closest approach
+    contact_start_ns: int
+    contact_end_ns: int
+    distance_m: float
+    p_before: float
+    p_after: float
+    kind: str  # grasp | release | unrelated
+    position: tuple[float, float, float]  # Obj_i: median of the target's positions in the voxel
+    detections: int
+
+    @property
+    def evidence(self) -> float:
+        """How clearly the existence probability changes at T_i, in the direction of its kind."""
+        sign = 1.0 if self.kind == "grasp" else -1.0
+        return sign * (self.p_before - self.p_after)
+
+    @property
+    def event_ns(self) -> int:
+        """The grasp's contact start, or the release's contact end."""
+        return self.contact_start_ns if self.kind == "grasp" else self.contact_end_ns
+
+
+@dataclass(frozen=True)
+class GraspRelease:
+    """The grasp-release FoA: the chosen grasp and release, and every candidate."""
+
+    grasp: Optional[Candidate]
+    release: Optional[Candidate]
+    candidates: list[Candidate]
+
+
+def smooth_existence(exists: Array, window: int) -> Array:
+    """Moving average of a 0/1 series over ``window`` samples (centred, edges renormalised)."""
+    if window <= 1:
+        return exists.astype(np.float64)
+    kernel = np.ones(window)
+    num = np.convolve(exists.astype(np.float64), kernel, mode="same")
+    den = np.convolve(np.ones(len(exists)), kernel, mode="same")
+    return num / den
+
+
+def _median_filter(x: Array, k: int) -> Array:
+    if k <= 1 or len(x) < k:
+        return x
+    pad = k // 2
+    padded = np.pad(x, pad, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, k)
+    return np.median(windows, axis=1)
+
+
+def _contact(d: Array, i: int, margin: float) -> tuple[int, int]:
+    """The run of samples around ``i`` within ``margin`` of d[i]."""
+    near = d <= d[i] + margin
+    lo, hi = i, i
+    while lo > 0 and near[lo - 1]:
+        lo -= 1
+    while hi < len(d) - 1 and near[hi + 1]:
+        hi += 1
+    return lo, hi
+
+
+def _onset(t: Array, e: Array, guess: float, start: bool, span: float = 0.5) -> float:
+    """Sub-sample time where the hand's approach meets its dwell (or the dwell its departure).
+
+    Fits e(t) = c + a * max(0, tc - t)^p (approach; mirrored for a departure)
+    over the samples within ``span`` s of the first guess: a flat dwell joined
+    smoothly by a decelerating approach, p in {2, 3}, tc on a fine grid. The
+    margin rule alone fires early on a decelerating approach and late on an
+    accelerating departure; the fitted joint does not.
+    """
+    # Only the last centimetres of the approach follow a power law; farther out it is a reach.
+    sel = (t >= guess - span) & (t <= guess + span) & (e <= 0.05)
+    ts, es = t[sel], e[sel]
+    if len(ts) < 5:
+        return guess
+    best, best_cost = guess, np.inf
+    for tc in np.arange(guess - span / 2, guess + span / 2 + 1e-9, 0.01):
+        for power in (2.0, 3.0):
+            x = np.maximum(0.0, (tc - ts) if start else (ts - tc)) ** power
+            a = np.column_stack([np.ones(len(ts)), x])
+            coef, *_ = np.linalg.lstsq(a, es, rcond=None)
+            if coef[1] < 0:
+                continue
+            cost = float(((a @ coef - es) ** 2).sum())
+            if cost < best_cost:
+                best, best_cost = float(tc), cost
+    return best
+
+
+def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDArray[np.int64],
+               hands: dict[str, Array], cfg: DetectConfig) -> list[Candidate]:
+    """Every T_i of Eq. 1, for both hands and every voxel with more than one target detection."""
+    out: list[Candidate] = []
+    if len(loc.obs_det) == 0 or len(frame_stamps) == 0:
+        return out
+    window = max(1, int(round(cfg.window_fraction * len(frame_stamps))))
+    frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
+    voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
+    for v, voxel in enumerate(voxels):
+        rows = np.flatnonzero(inverse.ravel() == v)
+        dets = np.unique(loc.obs_det[rows])
+        if len(dets) < cfg.min_detections:
+            continue
+        obj = np.median(loc.obs_centroid[rows], axis=0)
+        exists = np.zeros(len(frame_stamps))
+        for d in dets:
+            idx = frame_index.get(int(loc.det_stamp_ns[d]))
+            if idx is not None:
+                exists[idx] = 1.0
+        prob = smooth_existence(exists, window)
+        limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
+        for hand in HANDS:
+            c = _candidate(tuple(int(x) for x in voxel), hand, obj, len(dets), hand_stamps, hands[hand], frame_stamps, prob, limit, cfg)
+            if c is not None:
+                out.append(c)
+    return out
+
+
+def _stillest(secs: Array, tips: Array, i: int, reach_s: float = 0.6) -> int:
+    """The sample near ``i`` (within ``reach_s``) where the hand moves least.
+
+    Eq. 1's closest approach can fall while the hand still travels (a carried
+    object's centre passes the voxel's); the dwell it belongs to is the
+    stillest moment near it.
+    """
+    lo, hi = int(np.searchsorted(secs, secs[i] - reach_s)), int(np.searchsorted(secs, secs[i] + reach_s, side="right"))
+    best, best_spread = i, np.inf
+    for k in range(lo, hi):
+        near = tips[(secs >= secs[k] - 0.1) & (secs <= secs[k] + 0.1)]
+        spread = float(np.median(np.linalg.norm(near - np.median(near, axis=0), axis=1))) + 0.02 * abs(secs[k] - secs[i])
+        if spread < best_spread:
+            best, best_spread = k, spread
+    return best
+
+
+def _dwell(secs: Array, tips: Array, i: int, cfg: DetectConfig) -> tuple[float, float]:
+    """The hand's dwell around sample ``i`` (seconds from the first sample).
+
+    Contact is taken from the hand alone (it stays still while it closes on
+    or lets go of an object), so the object's size and shape do not bias it:
+    the run of samples near the hand's position at ``i``, its ends refined by
+    :func:`_onset`.
+    """
+    i = _stillest(secs, tips, i)
+    lo, hi = int(np.searchsorted(secs, secs[i] - 0.1)), int(np.searchsorted(secs, secs[i] + 0.1, side="right")) - 1
+    for _ in range(2):  # the dwell's centre, then the dwell around it, twice
+        centre = np.median(tips[lo:hi + 1], axis=0)
+        e = _median_filter(np.linalg.norm(tips - centre, axis=1), cfg.smooth_samples)
+        lo, hi = _contact(e, i, max(cfg.contact_margin_m - e[i], 0.0))
+    start = _onset(secs, e, float(secs[lo]), start=True)
+    end = _onset(secs, e, float(secs[hi]), start=False)
+    return min(start, float(secs[i])), max(end, float(secs[i]))
+
+
+def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, n: int, stamps: NDArray[np.int64], tips: Array,
+               frame_stamps: NDArray[np.int64], prob: Array, limit: float, cfg: DetectConfig) -> Optional[Candidate]:
+    ok = np.all(np.isfinite(tips), axis=1)
+    if ok.sum() < 2:
+        return None
+    st, pos = stamps[ok], tips[ok]
+    d = _median_filter(np.linalg.norm(pos - obj, axis=1), cfg.smooth_samples)
+    i = int(np.argmin(d))  # Eq. 1
+    if d[i] > limit:
+        return None
+    start, end = _dwell((st - st[0]) / 1e9, pos, i, cfg)
+    t = int(st[i])
+    before, after = prob[frame_stamps < t], prob[frame_stamps > t]
+    pb = float(before.mean()) if len(before) else float("nan")
+    pa = float(after.mean()) if len(after) else float("nan")
+    th = cfg.existence_threshold
+    kind = "unrelated"
+    if pb >= th and pa < th:
+        kind = "grasp"
+    elif pb < th and pa >= th:
+        kind = "release"
+    return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, int(st[0] + start * 1e9), int(st[0] + end * 1e9), float(d[i]), pb, pa, kind,
+                     (float(obj[0]), float(obj[1]), float(obj[2])), n)
+
+
+def credibility(c: Candidate) -> float:
+    """Evidence, discounted when the hand did not dwell: a passing hand closes on nothing."""
+    dwell_s = (c.contact_end_ns - c.contact_start_ns) / 1e9
+    return c.evidence * min(1.0, dwell_s / 0.3)
+
+
+def _clusters(cands: list[Candidate]) -> list[list[Candidate]]:
+    """Candidates of one hand in touching voxels: one object seen in several voxels."""
+    out: list[list[Candidate]] = []
+    for c in sorted(cands, key=lambda c: (c.hand, c.voxel, c.stamp_ns)):
+        joined = [g for g in out if g[0].hand == c.hand and any(max(abs(a - b) for a, b in zip(m.voxel, c.voxel)) <= 1 for m in g)]
+        for g in joined[1:]:
+            joined[0].extend(g)
+            out.remove(g)
+        if joined:
+            joined[0].append(c)
+        else:
+            out.append([c])
+    return out
+
+
+def _best(group: list[Candidate]) -> Candidate:
+    return min(group, key=lambda c: (-round(credibility(c), 6), c.distance_m, c.stamp_ns))
+
+
+def choose(cands: list[Candidate]) -> GraspRelease:
+    """The grasp and release that the evidence supports best, consistently ordered (see module doc)."""
+    grasps = [_best(g) for g in _clusters([c for c in cands if c.kind == "grasp"])]
+    releases = [_best(g) for g in _clusters([c for c in cands if c.kind == "release"])]
+    pairs = [(g, r) for g in grasps for r in releases if r.hand == g.hand and r.contact_end_ns > g.contact_start_ns]
+    if pairs:
+        g, r = max(pairs, key=lambda p: (round(credibility(p[0]) + credibility(p[1]), 6), -p[0].distance_m - p[1].distance_m))
+        return GraspRelease(g, r, cands)
+    best = lambda group: max(group, key=lambda c: (round(credibility(c), 6), -c.distance_m)) if group else None  # noqa: E731
+    return GraspRelease(best(grasps), best(releases), cands)

@@ -1,0 +1,175 @@
+"""The instruction-free half of the object selector: detect and measure every object.
+
+Runs once per recording and detector; the result (detections.npz) does not
+depend on the instruction, so changing the instruction reruns only the
+filtering in select.py.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as np
+from numpy.typing import NDArray
+
+from foa_cli.config import Config
+from foa_cli.detectors import Box
+from foa_cli.errors import DetectionError, RecordingError
+from foa_cli.geometry import apply, invert
+from foa_cli.recording.reader import Recording
+from foa_cli.recording.types import Frame, Skeleton
+from foa_cli.select import body_points, measure
+
+Progress = Optional[Callable[[int], None]]
+
+
+@dataclass
+class DetectionTable:
+    """Every detection of a recording with its measurement, as column arrays."""
+
+    stamp_ns: NDArray[np.int64]
+    class_id: NDArray[np.str_]
+    score: NDArray[np.float64]
+    box: NDArray[np.float64]  # N x 4: cx, cy, w, h (pixels)
+    color: NDArray[np.str_]
+    xyz: NDArray[np.float64]  # N x 3, env frame, NaN without depth
+    n_points: NDArray[np.int64]
+    extent: NDArray[np.float64]
+    occ_det: NDArray[np.int64]  # M: detection index of each occupied voxel
+    occ_voxel: NDArray[np.int64]  # M x 3
+    occ_count: NDArray[np.int64]  # M
+    occ_centroid: NDArray[np.float64]  # M x 3
+    frame_stamp_ns: NDArray[np.int64]  # every frame the detector looked at
+
+    def arrays(self) -> dict[str, NDArray[Any]]:
+        return dict(self.__dict__)
+
+    @classmethod
+    def from_arrays(cls, data: dict[str, NDArray[Any]]) -> DetectionTable:
+        return cls(**{k: data[k] for k in cls.__dataclass_fields__})
+
+
+def detector_name(cfg: Config, rec: Recording, override: Optional[str]) -> str:
+    """The detector to use: recorded /detections when present under auto, else ssd-coco."""
+    name = override or cfg.select.detector
+    if name == "auto":
+        return "recorded" if rec.has("detections") else "ssd-coco"
+    if name == "recorded" and not rec.has("detections"):
+        raise RecordingError(f"{rec.path}: no /detections to use (--detector recorded); use --detector ssd-coco")
+    return name
+
+
+def _recorded(rec: Recording, cfg: Config) -> Callable[[Frame, NDArray[np.float64]], list[Box]]:
+    dets = rec.detections()
+    stamps = np.array([d.stamp_ns for d in dets], dtype=np.int64)
+    tol = int(cfg.select.detection_tolerance_s * 1e9)
+
+    def at(frame: Frame, _: NDArray[np.float64]) -> list[Box]:
+        lo, hi = np.searchsorted(stamps, [frame.stamp_ns - tol, frame.stamp_ns + tol + 1])
+        return [Box(d.class_id, d.score, d.cx, d.cy, d.w, d.h) for d in dets[lo:hi]]
+
+    return at
+
+
+def make_detector(name: str, rec: Recording, cfg: Config) -> Callable[[Frame, NDArray[np.float64]], list[Box]]:
+    """A function from a frame (and the hands' pixels) to its boxes."""
+    if name == "recorded":
+        return _recorded(rec, cfg)
+    if name == "ssd-coco":
+        from foa_cli.detectors.ssd import SsdCoco
+
+        ssd = SsdCoco(cfg.select.ssd, cfg.select.min_score)
+        return lambda frame, hands: ssd.detect(frame.colour, hands)
+    if name == "onnx":
+        from foa_cli.detectors.onnx import OnnxDetector
+
+        onnx = OnnxDetector(cfg.select.onnx, cfg.select.min_score)
+        return lambda frame, hands: onnx.detect(frame.colour)
+    raise DetectionError(f"unknown detector {name!r}; use recorded, ssd-coco or onnx")
+
+
+def classes_of(name: str, rec: Recording, cfg: Config) -> list[str]:
+    """The classes a detector can report."""
+    if name == "ssd-coco":
+        from foa_cli.detectors.ssd import SsdCoco
+
+        return list(SsdCoco.classes)
+    if name == "onnx":
+        return list(cfg.select.onnx.classes)
+    return sorted({d.class_id for d in rec.detections()})
+
+
+def _hands_px(rec: Recording, skeleton: Optional[Skeleton], frame: Frame, cam_T_env: NDArray[np.float64]) -> NDArray[np.float64]:
+    if skeleton is None:
+        return np.zeros((0, 2))
+    gap = int(rec.cfg.skeleton_max_gap_s * 1e9)
+    tips = [skeleton.sample(j, np.array([frame.stamp_ns]), gap)[0] for j in (rec.cfg.handtip_left, rec.cfg.handtip_right)]
+    pts = np.array([t for t in tips if np.all(np.isfinite(t))]).reshape(-1, 3)
+    return rec.camera.project(apply(cam_T_env, pts)) if len(pts) else np.zeros((0, 2))
+
+
+def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Progress = None) -> DetectionTable:
+    """Detect every object in every frame and measure colour and 3D (paper III-B-2)."""
+    cam = rec.camera
+    u, v = np.meshgrid(np.arange(cam.width, dtype=np.float64), np.arange(cam.height, dtype=np.float64))
+    rx, ry = cam.pixel_rays(u, v)
+    rays = np.stack([rx, ry], axis=-1)
+    detect = make_detector(detector, rec, cfg)
+    skeleton = _optional_skeleton(rec)
+    gap = int(cfg.recording.skeleton_max_gap_s * 1e9)
+    rows: list[tuple[Any, ...]] = []
+    occ: list[tuple[int, Any, Any, Any]] = []
+    frames: list[int] = []
+    for i, frame in enumerate(_frames(rec)):
+        frames.append(frame.stamp_ns)
+        env_T_cam = rec.to_env(frame.frame_id, frame.stamp_ns)
+        hands = _hands_px(rec, skeleton, frame, invert(env_T_cam)) if cfg.select.ssd.hand_crops else np.zeros((0, 2))
+        body = None
+        if skeleton is not None:
+            joints = np.stack([skeleton.sample(j, np.array([frame.stamp_ns]), gap)[0] for j in range(skeleton.joints.shape[1])])
+            body = body_points(joints)
+        for box in detect(frame, hands):
+            if box.score < cfg.select.min_score:
+                continue
+            m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
+                        float(cam.k[0, 0]), cfg.select, body)
+            occ.append((len(rows), m.voxels, m.voxel_counts, m.voxel_centroids))
+            rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent))
+        if progress:
+            progress(i + 1)
+    return _table(rows, occ, frames)
+
+
+def _optional_skeleton(rec: Recording) -> Optional[Skeleton]:
+    try:
+        return rec.skeleton() if rec.has("skeleton") else None
+    except RecordingError:
+        return None
+
+
+def _frames(rec: Recording) -> Iterator[Frame]:
+    cam = rec.camera
+    for frame in rec.frames():
+        if frame.colour.shape[:2] != (cam.height, cam.width):
+            raise RecordingError(f"{rec.path}: colour images are {frame.colour.shape[1]}x{frame.colour.shape[0]}, "
+                                 f"the camera info says {cam.width}x{cam.height}; record the info of this stream")
+        yield frame
+
+
+def _table(rows: list[tuple[Any, ...]], occ: list[tuple[int, Any, Any, Any]], frames: list[int]) -> DetectionTable:
+    n = len(rows)
+    col = list(zip(*rows)) if rows else [()] * 8
+    counts = [len(c) for _, _, c, _ in occ]
+    return DetectionTable(
+        stamp_ns=np.array(col[0], dtype=np.int64), class_id=np.array(col[1], dtype="<U32").reshape(n),
+        score=np.array(col[2], dtype=np.float64), box=np.array(col[3], dtype=np.float64).reshape(n, 4),
+        color=np.array(col[4], dtype="<U8").reshape(n), xyz=np.array(col[5], dtype=np.float64).reshape(n, 3),
+        n_points=np.array(col[6], dtype=np.int64), extent=np.array(col[7], dtype=np.float64),
+        occ_det=np.repeat(np.array([d for d, *_ in occ], dtype=np.int64), counts) if occ else np.zeros(0, np.int64),
+        occ_voxel=np.concatenate([v for _, v, _, _ in occ]).astype(np.int64).reshape(-1, 3) if occ else np.zeros((0, 3), np.int64),
+        occ_count=np.concatenate([c for _, _, c, _ in occ]).astype(np.int64) if occ else np.zeros(0, np.int64),
+        occ_centroid=np.concatenate([p for *_, p in occ]).reshape(-1, 3) if occ else np.zeros((0, 3)),
+        frame_stamp_ns=np.array(frames, dtype=np.int64),
+    )

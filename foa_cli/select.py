@@ -1,0 +1,210 @@
+"""The object selector (paper III-B-2): the target-object-location FoA.
+
+Each detection is measured once, whatever the instruction: its dominant colour
+in HSV, and its 3D points from the depth inside its box through the
+intrinsics and TF. The target-name and attribute FoA then keep the target's
+detections, which are mapped to voxels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from foa_cli.config import SelectConfig
+from foa_cli.geometry import Array, apply
+from foa_cli.parse import Target
+
+COLOR_LABELS = ("red", "yellow", "green", "cyan", "blue", "magenta", "black", "white")
+_GREY = 8
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What one detection shows: colour name, mean position (env, m), its points' voxels."""
+
+    color: str
+    xyz: Array  # NaN when the box holds too few depth points
+    n_points: int
+    extent: float  # 90th percentile distance of the points from their mean, m
+    voxels: NDArray[np.int64]  # K x 3 voxels the points occupy
+    voxel_counts: NDArray[np.int64]  # K
+    voxel_centroids: Array  # K x 3
+
+
+def pixel_labels(hsv: NDArray[np.uint8], cfg: SelectConfig) -> NDArray[np.int64]:
+    """Colour label of each pixel: 0..5 hues (red..magenta), 6 black, 7 white, 8 grey."""
+    h = hsv[..., 0].astype(np.int64)
+    s = hsv[..., 1] / 255.0
+    v = hsv[..., 2] / 255.0
+    labels = ((h + 15) // 30) % 6
+    labels = np.where(s < cfg.color_min_saturation, np.where(v > cfg.color_white_value, 7, _GREY), labels)
+    return np.where(v < cfg.color_black_value, 6, labels)
+
+
+def _fine_bins(hsv: NDArray[np.uint8]) -> NDArray[np.int64]:
+    """A fine HSV bin per pixel (10 degrees of hue, 4 saturation and 4 value levels)."""
+    return (hsv[..., 0].astype(np.int64) // 5) * 16 + (hsv[..., 1].astype(np.int64) // 64) * 4 + hsv[..., 2].astype(np.int64) // 64
+
+
+def box_bounds(box: Array, width: int, height: int, margin: int = 0) -> tuple[int, int, int, int]:
+    """Integer pixel bounds (x0, y0, x1, y1) of a (cx, cy, w, h) box, clipped, grown by ``margin``."""
+    cx, cy, w, h = box
+    x0 = int(np.clip(np.floor(cx - w / 2) - margin, 0, width - 1))
+    y0 = int(np.clip(np.floor(cy - h / 2) - margin, 0, height - 1))
+    x1 = int(np.clip(np.ceil(cx + w / 2) + margin, x0 + 1, width))
+    y1 = int(np.clip(np.ceil(cy + h / 2) + margin, y0 + 1, height))
+    return x0, y0, x1, y1
+
+
+def _background(hsv: NDArray[np.uint8], inner: tuple[int, int, int, int], outer: tuple[int, int, int, int]) -> NDArray[np.bool_]:
+    """Fine bins that the ring between ``inner`` and ``outer`` is made of (>= 2% of it)."""
+    x0, y0, x1, y1 = outer
+    ring = np.ones((y1 - y0, x1 - x0), bool)
+    ix0, iy0, ix1, iy1 = inner
+    ring[iy0 - y0:iy1 - y0, ix0 - x0:ix1 - x0] = False
+    bins = _fine_bins(hsv[y0:y1, x0:x1][ring])
+    counts = np.bincount(bins, minlength=36 * 16)
+    return counts >= max(2, 0.02 * max(len(bins), 1))
+
+
+def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], rays: Array, box: Array,
+            env_T_cam: Array, fx: float, cfg: SelectConfig, body: Optional[Array] = None) -> Measurement:
+    """Colour and 3D of one detection (paper III-B-2), robust to background and occluders.
+
+    Pixels of the background's colours (taken from a ring around the box) are
+    left out; depth keeps the points within a band around the object's depth
+    (the median of the box's centre), which rejects both the background behind
+    and a hand in front. Points within ``cfg.body_radius_m`` of the
+    demonstrator's body (``body``: points along the skeleton's bones, env
+    frame) are the demonstrator, not the object.
+    """
+    hgt, wid = colour.shape[:2]
+    inner = box_bounds(box, wid, hgt)
+    outer = box_bounds(box, wid, hgt, cfg.background_ring_px)
+    x0, y0, x1, y1 = inner
+    hsv = cv2.cvtColor(colour[outer[1]:outer[3], outer[0]:outer[2]], cv2.COLOR_BGR2HSV)
+    shifted = (x0 - outer[0], y0 - outer[1], x1 - outer[0], y1 - outer[1])
+    bg = _background(hsv, shifted, (0, 0, hsv.shape[1], hsv.shape[0]))
+    box_hsv = hsv[shifted[1]:shifted[3], shifted[0]:shifted[2]]
+    fg = ~bg[_fine_bins(box_hsv)]
+    labels = pixel_labels(box_hsv, cfg)
+    in_band = np.zeros(fg.shape, bool)
+    points = np.zeros((0, 3))
+    if depth is not None:
+        d = depth[y0:y1, x0:x1]
+        valid = np.isfinite(d)
+        if valid.sum() >= cfg.min_points:
+            h, w = d.shape
+            centre = d[h // 4: h - h // 4 or h, w // 4: w - w // 4 or w]
+            seed = float(np.nanmedian(centre)) if np.isfinite(centre).any() else float(np.nanmedian(d))
+            size_m = max(w, h) / fx * seed
+            band = max(cfg.depth_band_m, 0.5 * size_m)
+            in_band = valid & (np.abs(np.where(valid, d, 0) - seed) <= band)
+            pick = in_band & fg
+            if pick.sum() < cfg.min_points:
+                pick = in_band
+            if pick.sum() >= cfg.min_points:
+                z = d[pick].astype(np.float64)
+                r = rays[y0:y1, x0:x1][pick]
+                points = apply(env_T_cam, np.stack([r[:, 0] * z, r[:, 1] * z, z], axis=1))
+                if body is not None and len(body) and len(points):
+                    points = points[_away_from(points, body, cfg.body_radius_m)]
+    # Colour: foreground pixels vote, those with depth only when in the band.
+    voters = fg & (in_band | ~np.isfinite(depth[y0:y1, x0:x1]) if depth is not None else fg)
+    color = _vote(labels[voters]) or _vote(labels.ravel())
+    return _summarise(color, points, cfg.voxel_size_m)
+
+
+def _away_from(points: Array, body: Array, radius: float) -> NDArray[np.bool_]:
+    """Points farther than ``radius`` from every body point."""
+    keep = np.ones(len(points), bool)
+    for start in range(0, len(points), 4096):
+        chunk = points[start:start + 4096]
+        d2 = ((chunk[:, None, :] - body[None, :, :]) ** 2).sum(axis=2)
+        keep[start:start + 4096] = d2.min(axis=1) > radius * radius
+    return keep
+
+
+# Skeleton bones (Azure Kinect joint indices) whose surroundings are the demonstrator.
+BONES = ((0, 1), (1, 2), (2, 3), (3, 26), (2, 4), (4, 5), (5, 6), (6, 7), (7, 8), (8, 9), (8, 10),
+         (2, 11), (11, 12), (12, 13), (13, 14), (14, 15), (15, 16), (15, 17))
+
+
+def body_points(joints: Array, step: float = 0.03) -> Array:
+    """Points every ``step`` m along the upper body's bones (env frame); NaN joints are skipped."""
+    pts = []
+    for a, b in BONES:
+        pa, pb = joints[a], joints[b]
+        if not (np.all(np.isfinite(pa)) and np.all(np.isfinite(pb))):
+            continue
+        n = max(2, int(np.linalg.norm(pb - pa) / step) + 1)
+        pts.append(pa + np.linspace(0, 1, n)[:, None] * (pb - pa))
+    return np.concatenate(pts) if pts else np.zeros((0, 3))
+
+
+def _vote(labels: NDArray[np.int64]) -> str:
+    counts = np.bincount(labels[labels != _GREY], minlength=8)
+    return COLOR_LABELS[int(np.argmax(counts))] if counts.sum() else ""
+
+
+def _summarise(color: str, points: Array, voxel: float) -> Measurement:
+    if len(points) == 0:
+        nan = np.full(3, np.nan)
+        return Measurement(color, nan, 0, float("nan"), np.zeros((0, 3), np.int64), np.zeros(0, np.int64), np.zeros((0, 3)))
+    mean = points.mean(axis=0)
+    extent = float(np.percentile(np.linalg.norm(points - mean, axis=1), 90))
+    vox = np.floor(points / voxel).astype(np.int64)
+    uniq, inverse, counts = np.unique(vox, axis=0, return_inverse=True, return_counts=True)
+    sums = np.zeros((len(uniq), 3))
+    np.add.at(sums, inverse.ravel(), points)
+    return Measurement(color, mean, len(points), extent, uniq, counts, sums / counts[:, None])
+
+
+def voxel_of(xyz: Array, size: float) -> NDArray[np.int64]:
+    """Voxel indices floor(position / size) (paper III-B-2), -2**31 where unknown."""
+    out = np.full(np.shape(xyz), -(2**31), dtype=np.int64)
+    ok = np.all(np.isfinite(xyz), axis=-1)
+    out[ok] = np.floor(np.asarray(xyz)[ok] / size).astype(np.int64)
+    return out
+
+
+def match_class(target: Target, classes: list[str], synonyms: dict[str, str]) -> Optional[str]:
+    """The detector class the target-name FoA means: the name, its head noun, then its words."""
+    names = [target.name, target.name.split()[-1], *target.name.split()[:-1]]
+    for name in names:
+        for candidate in (name, synonyms.get(name), name[:-1] if name.endswith("s") else None):
+            if candidate and candidate in classes:
+                return candidate
+    return None
+
+
+def color_mask(colors: NDArray[np.str_], wanted: Optional[object]) -> NDArray[np.bool_]:
+    """The attribute FoA: detections whose colour is the one said (any of a list)."""
+    if not wanted:
+        return np.ones(len(colors), bool)
+    allowed = [wanted] if isinstance(wanted, str) else list(wanted)  # type: ignore[call-overload]
+    return np.isin(colors, allowed)
+
+
+@dataclass(frozen=True)
+class Selection:
+    """The target-object-location FoA: which detections are the target, and their voxels."""
+
+    target_class: str
+    name_mask: NDArray[np.bool_]
+    color_mask: NDArray[np.bool_]
+    target_mask: NDArray[np.bool_]
+    voxel: NDArray[np.int64]  # N x 3, of each detection's mean position
+
+
+def select_target(class_ids: NDArray[np.str_], colors: NDArray[np.str_], xyz: Array, has_3d: NDArray[np.bool_],
+                  target: Target, target_class: str, voxel_size: float) -> Selection:
+    """Filter by the target-name FoA, then the attribute FoA (paper Fig. 3 b)."""
+    names = class_ids == target_class
+    colours = color_mask(colors, target.attributes.get("color"))
+    return Selection(target_class, names, colours, names & colours & has_3d, voxel_of(xyz, voxel_size))
