@@ -39,6 +39,7 @@ samples: setup
 	$(FOA) synth --scenario pick-place --condition spatial --seed 7 --width 320 --height 180 --colour jpeg -o recordings/pick-place-spatial.mcap
 	$(FOA) synth --scenario open --condition temporal --seed 5 --width 320 --height 180 --colour jpeg -o recordings/open-temporal.mcap
 	$(FOA) synth --scenario pick-place --condition clean --seed 2 --width 256 --height 144 --no-detections --no-transcript -o recordings/pick-place-raw.mcap
+	$(FOA) synth --scenario pick-place --condition spatial --seed 3 --width 960 --height 540 --colour jpeg --photos --no-detections -o recordings/photo-pick-place.mcap
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -18,6 +18,7 @@ from rich.table import Table
 
 from foa_cli import __version__
 from foa_cli.config import Config, load_config
+from foa_cli import pipeline as stages
 from foa_cli.errors import FoaError, UsageError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Verbal focus-of-attention task models from recorded demonstrations.")
@@ -110,7 +111,7 @@ def parse_cmd(
     parser: Optional[ParserName] = typer.Option(None, "--parser", help="auto (default: parse.backend), stanza or spacy."),
 ) -> None:
     """Task-candidate, target-name and attribute FoA of the instruction (paper III-B-1)."""
-    from foa_cli import pipeline as stages
+
 
     if from_file is not None:
         if recording is not None or text is not None:
@@ -124,10 +125,107 @@ def parse_cmd(
             raise UsageError("foa parse: give a recording, --text \"...\", or --from-file FILE")
         sys.stdout.write(json.dumps(stages.parse_text(_language_parser(parser), cfg(), text), indent=2) + "\n")
         return
-    path, doc = stages.parse_recording(_language_parser(parser), cfg(), recording, output, text)
+    resolved = cfg()
+    path, doc, _ = stages.parse_recording(lambda: _language_parser(parser), _backend_name(parser), resolved,
+                                          recording, output, text, force=True)
     target = doc["target"]
     what = f"target {target['name']} {target['attributes'] or ''}".rstrip() if target else "no target"
     out.print(f"wrote {path}: verbs {doc['verbs']}, {what}", highlight=False)
+
+
+def _backend_name(name: Optional[ParserName]) -> str:
+    from foa_cli.nlp import stanza_available
+
+    chosen = name.value if name else cfg().parse.backend
+    return ("stanza" if stanza_available() else "spacy") if chosen == "auto" else chosen
+
+
+class DetectorName(str, Enum):
+    auto = "auto"
+    recorded = "recorded"
+    ssd_coco = "ssd-coco"
+    onnx = "onnx"
+
+
+RECORDING_ARG = typer.Argument(..., help="An .mcap file or a rosbag2 folder.")
+OUT_OPT = typer.Option(Path("out"), "-o", "--out", help="Artifacts go to OUT/NAME/.")
+DETECTOR_OPT = typer.Option(None, "--detector", help="auto (default: select.detector), recorded, ssd-coco or onnx.")
+FORCE_OPT = typer.Option(False, "--force", help="Rerun even when the inputs did not change.")
+
+
+def _frames_progress(recording: Path):  # type: ignore[no-untyped-def]
+    """A rich progress bar over the recording's colour frames, and its update callback."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from foa_cli.recording.reader import Recording
+
+    rec = Recording(recording, cfg().recording)
+    topic = rec.roles["colour"].topic
+    total = sum(ch.count for s in rec.scans for ch in s.channels.values() if ch.topic == topic) or None
+    progress = Progress(TextColumn("detecting objects"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                        console=err, transient=True, disable=not err.is_terminal)
+    task = progress.add_task("frames", total=total)
+    return progress, lambda n: progress.update(task, completed=n)
+
+
+@app.command("select")
+def select_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, detector: Optional[DetectorName] = DETECTOR_OPT,
+               force: bool = FORCE_OPT) -> None:
+    """The object selector: the target's locations (paper III-B-2) into select.npz and select.json."""
+    progress, update = _frames_progress(recording)
+    with progress:
+        doc = stages.select_recording(cfg(), recording, output, detector.value if detector else None, force, update)
+    out.print(f"select: {doc['attribute_foa']} of {doc['detections']} detections are the target "
+              f"({doc['target_class']} {doc['target']['attributes'] or ''}) in {len(doc['voxels'])} voxels, "
+              f"detector {doc['detector']}", highlight=False)
+
+
+@app.command("detect")
+def detect_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, force: bool = FORCE_OPT) -> None:
+    """The grasp-release detector (paper III-B-3) into detect.json."""
+    doc = stages.detect_recording(cfg(), recording, output, force)
+    out.print(_events_line(doc), highlight=False)
+
+
+def _events_line(doc: dict) -> str:  # type: ignore[type-arg]
+    g, r = doc["grasp"], doc["release"]
+    return (f"detect: grasp t={g['t']:.2f} s with the {g['hand']} hand at {g['position']}, "
+            f"release t={r['t']:.2f} s at {r['position']} ({len(doc['candidates'])} candidates)")
+
+
+@app.command("encode")
+def encode_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, force: bool = FORCE_OPT) -> None:
+    """The task-model encoder (paper III-C) into task_model.yaml."""
+    doc = stages.encode_recording(cfg(), recording, output, force)
+    out.print(f"encode: {', '.join(t['type'] for t in doc['tasks'])} -> {output / doc['recording'] / 'task_model.yaml'}",
+              highlight=False)
+
+
+@app.command("run")
+def run_cmd(
+    recording: Path = RECORDING_ARG, output: Path = OUT_OPT,
+    text: Optional[str] = typer.Option(None, "--text", help="The instruction, when the recording has no transcript."),
+    detector: Optional[DetectorName] = DETECTOR_OPT,
+    parser: Optional[ParserName] = typer.Option(None, "--parser", help="auto (default: parse.backend), stanza or spacy."),
+    force: bool = FORCE_OPT,
+) -> None:
+    """parse -> select -> detect -> encode into OUT/NAME/, skipping stages whose inputs did not change."""
+    resolved = cfg()
+    _, parsed, fresh = stages.parse_recording(lambda: _language_parser(parser), _backend_name(parser), resolved,
+                                              recording, output, text, force)
+    progress, update = _frames_progress(recording)
+    with progress:
+        sel = stages.select_recording(resolved, recording, output, detector.value if detector else None, force, update)
+    det = stages.detect_recording(resolved, recording, output, force)
+    model = stages.encode_recording(resolved, recording, output, force)
+    target = parsed["target"]
+    out.print(f"parse: {parsed['verbs']} target {target['name']} {target['attributes'] or ''}{'' if fresh else ' (cached)'}",
+              highlight=False)
+    out.print(f"select: {sel['attribute_foa']} target detections of {sel['detections']} in {len(sel['voxels'])} voxels "
+              f"({sel['detector']})", highlight=False)
+    out.print(_events_line(det), highlight=False)
+    out.print(f"wrote {output / model['recording'] / 'task_model.yaml'}: {', '.join(t['type'] for t in model['tasks'])}",
+              highlight=False)
 
 
 @app.command("parse-bench")
@@ -195,11 +293,12 @@ def synth_cmd(
     colour: ColourFormat = typer.Option(ColourFormat.raw, "--colour", help="raw bgra8 Image, or jpeg CompressedImage."),
     detections: bool = typer.Option(True, "--detections/--no-detections", help="Write /detections."),
     transcript: bool = typer.Option(True, "--transcript/--no-transcript", help="Write /transcript."),
+    photos: bool = typer.Option(False, "--photos", help="Cups, apples and oranges from real photographs (for ssd-coco), camera nearer."),
 ) -> None:
     """Write simulated demonstrations with their ground truth beside them."""
     from foa_cli.synth.record import SynthOptions, synthesize
 
-    opts = SynthOptions(width, height, rate, 15.0, colour.value, detections, transcript)
+    opts = SynthOptions(width, height, rate, 15.0, colour.value, detections, transcript, photos)
     if dataset is None:
         if output is None:
             raise UsageError("foa synth: give -o FILE.mcap, or --dataset DIR")

@@ -228,7 +228,7 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, n: int, stamps: ND
         kind = "grasp"
     elif pb < th and pa >= th:
         kind = "release"
-    return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, int(st[0] + start * 1e9), int(st[0] + end * 1e9), float(d[i]), pb, pa, kind,
+    return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, int(st[0]) + int(round(start * 1e9)), int(st[0]) + int(round(end * 1e9)), float(d[i]), pb, pa, kind,
                      (float(obj[0]), float(obj[1]), float(obj[2])), n)
 
 

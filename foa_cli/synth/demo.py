@@ -8,7 +8,7 @@ camera, facing it, so their right hand appears on the image's left.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 
@@ -29,6 +29,12 @@ KINDS: dict[str, tuple[str, tuple[float, ...], tuple[str, ...], tuple[str, ...]]
     "orange": ("sphere", (0.042,), ("orange",), ("orange",)),
 }
 EXTRA_BGR = {"orange": (20, 130, 240)}
+# With --photos, objects are drawn from real photographs (sprites/) that a COCO detector recognises.
+PHOTO_KINDS: dict[str, tuple[str, tuple[float, ...], tuple[str, ...], tuple[str, ...]]] = {
+    "cup": ("cylinder", (0.06, 0.08), ("red",), ("cup",)),
+    "apple": ("sphere", (0.05,), ("red",), ("apple",)),
+    "orange": ("sphere", (0.05,), ("orange",), ("orange",)),
+}
 APPLIANCES = {  # class -> (half extents x, y, z; standing on; spoken name)
     "microwave": ((0.18, 0.25, 0.15), TABLE_Z, "microwave"),
     "refrigerator": ((0.30, 0.30, 0.80), 0.0, "fridge"),  # stands on the floor beside the table
@@ -168,9 +174,9 @@ def _place_free(rng: np.random.Generator, taken: list[Array], lo: Array, hi: Arr
     return rng.uniform(lo, hi)
 
 
-def _pick_place_scene(rng: np.random.Generator, spatial: bool) -> tuple[list[SceneObject], SceneObject]:
-    klass = str(rng.choice(list(KINDS)))
-    shape, size, colours, _ = KINDS[klass]
+def _pick_place_scene(rng: np.random.Generator, spatial: bool, kinds: dict[str, Any]) -> tuple[list[SceneObject], SceneObject]:
+    klass = str(rng.choice(list(kinds)))
+    shape, size, colours, _ = kinds[klass]
     colour = str(rng.choice(colours))
     lo, hi = np.array([0.80, -0.30, TABLE_Z]), np.array([1.10, 0.30, TABLE_Z])
     base = _place_free(rng, [], lo, hi, 0.0)
@@ -182,6 +188,13 @@ def _pick_place_scene(rng: np.random.Generator, spatial: bool) -> tuple[list[Sce
         # The same class in another colour, close to the target: the spatial noise that fools a detector.
         others = [c for c in colours if c != colour] or [c for c in COLOURS_BGR if c != colour]
         taken = [target.position]
+        if kinds is PHOTO_KINDS:  # one of each photographed class: they differ by name, not colour
+            for ident, k2 in enumerate([k for k in PHOTO_KINDS if k != klass], start=2):
+                s2, z2, c2, _ = PHOTO_KINDS[k2]
+                p = _place_free(rng, taken, np.array([0.72, -0.35, TABLE_Z]), np.array([1.1, 0.35, TABLE_Z]), 0.2)
+                taken.append(p)
+                objects.append(SceneObject(ident, k2, c2[0], s2, z2, p + (np.array([0, 0, z2[0]]) if s2 == "sphere" else 0)))
+            return objects, target
         near_lo = np.array([max(0.72, base[0] - 0.3), base[1] - 0.3, TABLE_Z])
         near_hi = np.array([min(1.18, base[0] + 0.3), base[1] + 0.3, TABLE_Z])
         p = _place_free(rng, taken, near_lo, near_hi, 0.16)
@@ -189,8 +202,8 @@ def _pick_place_scene(rng: np.random.Generator, spatial: bool) -> tuple[list[Sce
                                    p + (np.array([0, 0, size[0]]) if shape == "sphere" else 0)))
         taken.append(p)
         for ident in range(3, 3 + int(rng.integers(2, 4))):
-            k2 = str(rng.choice(list(KINDS)))
-            s2, z2, c2, _ = KINDS[k2]
+            k2 = str(rng.choice(list(kinds)))
+            s2, z2, c2, _ = kinds[k2]
             # Never the target's twin: the instruction must single the target out.
             c2 = tuple(c for c in c2 if (k2, c) != (klass, colour)) or tuple(c for c in COLOURS_BGR if c != colour)
             p = _place_free(rng, taken, np.array([0.72, -0.5, TABLE_Z]), np.array([1.18, 0.5, TABLE_Z]), 0.16)
@@ -200,26 +213,27 @@ def _pick_place_scene(rng: np.random.Generator, spatial: bool) -> tuple[list[Sce
     return objects, target
 
 
-def _instruction(rng: np.random.Generator, target: SceneObject) -> list[str]:
-    name = str(rng.choice(KINDS[target.class_id][3]))
+def _instruction(rng: np.random.Generator, target: SceneObject, kinds: dict[str, Any]) -> list[str]:
+    name = str(rng.choice(kinds[target.class_id][3]))
     colour = "" if target.colour not in COLOURS_BGR else f"{target.colour} "
     first = str(rng.choice(["Pick up the {}.", "Now pick up the {}", "Grab the {}", "Okay, so I take the {}"]))
     second = str(rng.choice(["And place it over there.", "and put it on the other side.", "Then put it down here."]))
     return [first.format(colour + name), second]
 
 
-def build(scenario: str, condition: str, seed: int) -> Demo:
+def build(scenario: str, condition: str, seed: int, photos: bool = False) -> Demo:
     """The scripted demonstration for one scenario, condition and seed."""
+    kinds = PHOTO_KINDS if photos else KINDS
     rng = np.random.default_rng([seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition)])
     spatial = condition in ("spatial", "both")
     temporal = condition in ("temporal", "both")
     hand = str(rng.choice(["left", "right"]))
     if scenario == "pick-place":
-        objects, target = _pick_place_scene(rng, spatial)
+        objects, target = _pick_place_scene(rng, spatial, kinds)
         appliance = None
         person = np.array([1.55, float(np.clip(target.position[1], -0.25, 0.25)) - (0.18 if hand == "right" else -0.18), 0.0])
         contact = target.centre + np.array([0.05, 0, 0.0])
-        instruction = _instruction(rng, target)
+        instruction = _instruction(rng, target, kinds)
     else:
         klass = str(rng.choice(list(APPLIANCES)))
         half, floor, spoken = APPLIANCES[klass]
@@ -228,7 +242,7 @@ def build(scenario: str, condition: str, seed: int) -> Demo:
         target = None
         objects = []
         if spatial:
-            objects, _ = _pick_place_scene(rng, True)
+            objects, _ = _pick_place_scene(rng, True, kinds)
             objects = [o for o in objects if o.position[1] > -0.1]
         handle = appliance.handle(0.0)
         person = np.array([1.6, handle[1] + (0.45 if hand == "left" else 0.2), 0.0])
@@ -273,7 +287,7 @@ def _script(rng, scenario, condition, instruction, person, hand, objects, target
         start = target.centre
         dest = _place_free(rng, [o.position for o in objects], np.array([0.78, -0.45, TABLE_Z]),
                            np.array([1.12, 0.45, TABLE_Z]), 0.32)
-        dest_centre = target.centre - target.position + dest
+        dest_centre = dest + target.centre - np.array([target.position[0], target.position[1], TABLE_Z])
         carry.key(grasp_t, start)
         carry.key(t, start)
         mid = (start + dest_centre) / 2 + np.array([0, 0, 0.18])

@@ -40,12 +40,17 @@ class SynthOptions:
     colour_format: str = "raw"  # raw (bgra8 Image) or jpeg (CompressedImage)
     detections: bool = True
     transcript: bool = True
+    photos: bool = False  # cups, apples and oranges from real photographs, camera nearer the table
 
 
-def rig(width: int, height: int) -> dict[str, Array]:
-    """Camera poses and intrinsics: world_T_base, base_T_rgb, base_T_depth, K, D."""
-    pitch = np.deg2rad(38.0)
-    world_T_base = make_transform(np.array([0.0, 0.0, 1.5]), matrix_to_quat(rotation_about(np.array([0, 1.0, 0]), pitch)))
+def rig(width: int, height: int, near: bool = False) -> dict[str, Array]:
+    """Camera poses and intrinsics: world_T_base, base_T_rgb, base_T_depth, K, D.
+
+    ``near`` puts the head camera closer above the table, so that objects
+    stand 80 to 150 px tall at 960x540, as a COCO detector needs.
+    """
+    position, pitch = (np.array([0.45, 0.0, 1.32]), np.deg2rad(52.0)) if near else (np.array([0.0, 0.0, 1.5]), np.deg2rad(38.0))
+    world_T_base = make_transform(position, matrix_to_quat(rotation_about(np.array([0, 1.0, 0]), pitch)))
     base_T_rgb = make_transform(np.array([0.0, -0.032, 0.001]), matrix_to_quat(OPTICAL))
     tilt = rotation_about(np.array([1.0, 0, 0]), np.deg2rad(-6.0))
     base_T_depth = make_transform(np.array([0.0, 0.0, 0.0]), matrix_to_quat(OPTICAL @ tilt))
@@ -158,6 +163,8 @@ def _camera_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], se
         for prim in _dynamic_prims(d, t):
             draw(cam, buf, prim)
         colour, depth = shade(cam, buf, rng)
+        if opts.photos:
+            _paste_photos(colour, cam, buf, d, t)
         log = stamp + int(rng.uniform(25e6, 45e6))
         yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", dict(info, header=header(stamp, "rgb_camera_link"))
         yield log, *_colour_msg(colour, stamp, opts)
@@ -166,6 +173,44 @@ def _camera_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], se
             "encoding": "16UC1", "is_bigendian": 0, "step": opts.width * 2, "data": depth.tobytes()}
         if opts.detections:
             yield log + 60_000_000, "/detections", "vision_msgs/Detection2DArray", _detections(d, buf, rng, stamp)
+
+
+_SPRITES: dict[str, np.ndarray] = {}
+
+
+def _sprite(klass: str) -> np.ndarray:
+    if klass not in _SPRITES:
+        path = Path(__file__).resolve().parent / "sprites" / f"{klass}.png"
+        _SPRITES[klass] = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    return _SPRITES[klass]
+
+
+def _paste_photos(colour: np.ndarray, cam: Camera, buf: Buffers, d: demo_mod.Demo, t: float) -> None:
+    """Draw each photographed object's picture over its silhouette, behind whatever is nearer."""
+    for obj in d.objects:
+        if obj.class_id not in demo_mod.PHOTO_KINDS:
+            continue
+        centre = d.object_centre(obj, t)
+        radius = max(obj.size) if obj.shape == "cylinder" else obj.size[0]
+        cam_p = (centre - cam.origin) @ cam.pose[:3, :3]
+        if cam_p[2] <= 0.1:
+            continue
+        uv, _ = cv2.projectPoints(cam_p[None, :], np.zeros(3), np.zeros(3), cam.k, cam.d)
+        u, v = uv[0, 0]
+        half = cam.k[0, 0] * radius * 1.15 / cam_p[2]
+        sprite = _sprite(obj.class_id)
+        scale = 2 * half / max(sprite.shape[:2])
+        sw, sh = max(2, int(sprite.shape[1] * scale)), max(2, int(sprite.shape[0] * scale))
+        x0, y0 = int(u - sw / 2), int(v + half - sh)
+        xa, ya, xb, yb = max(x0, 0), max(y0, 0), min(x0 + sw, cam.width), min(y0 + sh, cam.height)
+        if xa >= xb or ya >= yb:
+            continue
+        patch = cv2.resize(sprite, (sw, sh), interpolation=cv2.INTER_AREA)[ya - y0:yb - y0, xa - x0:xb - x0]
+        dist = float(np.linalg.norm(centre - cam.origin))
+        visible = (buf.t[ya:yb, xa:xb] >= dist - radius * 1.5)[..., None]
+        alpha = patch[..., 3:] / 255.0 * visible
+        region = colour[ya:yb, xa:xb]
+        region[:] = (patch[..., :3] * alpha + region * (1 - alpha)).astype(np.uint8)
 
 
 def _colour_msg(colour: np.ndarray, stamp: int, opts: SynthOptions) -> tuple[str, str, dict[str, Any]]:
@@ -270,8 +315,8 @@ def truth(d: demo_mod.Demo, name: str, seed: int, opts: SynthOptions) -> dict[st
 
 def synthesize(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> dict[str, Any]:
     """Write one recording to ``out`` (atomically) and its truth beside it; returns the truth."""
-    d = demo_mod.build(scenario, condition, seed)
-    r = rig(opts.width, opts.height)
+    d = demo_mod.build(scenario, condition, seed, opts.photos)
+    r = rig(opts.width, opts.height, near=opts.photos)
     streams = [_camera_stream(d, opts, r, seed), _skeleton_stream(d, opts, r, seed), _tf_stream(d, r)]
     if opts.transcript:
         streams.append(_transcript_stream(d))
