@@ -17,8 +17,8 @@ from rich.console import Console
 from rich.table import Table
 
 from foa_cli import __version__
-from foa_cli.config import Config, load_config
 from foa_cli import pipeline as stages
+from foa_cli.config import Config, load_config
 from foa_cli.errors import FoaError, UsageError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Verbal focus-of-attention task models from recorded demonstrations.")

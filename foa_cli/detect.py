@@ -239,10 +239,11 @@ def credibility(c: Candidate) -> float:
 
 
 def _clusters(cands: list[Candidate]) -> list[list[Candidate]]:
-    """Candidates of one hand in touching voxels: one object seen in several voxels."""
+    """Candidates of one hand in touching voxels within a second: one event of an object seen in several voxels."""
     out: list[list[Candidate]] = []
     for c in sorted(cands, key=lambda c: (c.hand, c.voxel, c.stamp_ns)):
-        joined = [g for g in out if g[0].hand == c.hand and any(max(abs(a - b) for a, b in zip(m.voxel, c.voxel)) <= 1 for m in g)]
+        joined = [g for g in out if g[0].hand == c.hand and any(
+            max(abs(a - b) for a, b in zip(m.voxel, c.voxel)) <= 1 and abs(m.stamp_ns - c.stamp_ns) <= 1_000_000_000 for m in g)]
         for g in joined[1:]:
             joined[0].extend(g)
             out.remove(g)

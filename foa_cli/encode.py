@@ -33,7 +33,7 @@ def waypoints(path: Array, spacing: float) -> Array:
         return np.zeros((0, 3))
     kept = [pts[0]]
     for p in pts[1:]:
-        if np.linalg.norm(p - kept[-1]) >= spacing:
+        if np.linalg.norm(p - kept[-1]) >= spacing - 1e-9:
             kept.append(p)
     if np.linalg.norm(pts[-1] - kept[-1]) > 1e-9:
         kept.append(pts[-1])
@@ -54,6 +54,16 @@ def fit_circle(path: Array) -> Optional[Circle]:
     sol, *_ = np.linalg.lstsq(a, b, rcond=None)
     cx, cy = sol[0], sol[1]
     radius = float(np.sqrt(max(sol[2] + cx * cx + cy * cy, 0.0)))
+    # The algebraic (Kasa) fit shrinks a short noisy arc; refine the geometric distance (Gauss-Newton).
+    for _ in range(50):
+        diff = xy - np.array([cx, cy])
+        dist = np.maximum(np.linalg.norm(diff, axis=1), 1e-12)
+        jac = np.column_stack([-diff[:, 0] / dist, -diff[:, 1] / dist, -np.ones(len(dist))])
+        step, *_ = np.linalg.lstsq(jac, -(dist - radius), rcond=None)
+        cx, cy, radius = cx + step[0], cy + step[1], radius + step[2]
+        if np.abs(step).max() < 1e-9:
+            break
+    radius = abs(float(radius))
     centre = mean + cx * e1 + cy * e2
     rel = xy - np.array([cx, cy])
     angles = np.unwrap(np.arctan2(rel[:, 1], rel[:, 0]))

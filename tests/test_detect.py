@@ -1,0 +1,130 @@
+"""The grasp-release detector and the encoder on constructed data: Eq. 1 and the existence rule."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from foa_cli.config import Config
+from foa_cli.detect import Candidate, Locations, candidates, choose, smooth_existence
+from foa_cli.encode import fit_circle, task_group, waypoints
+
+S = 1_000_000_000
+
+
+def _hand_path(stamps: np.ndarray, events: list[tuple[float, np.ndarray]]) -> np.ndarray:
+    """Piecewise-linear hand path through (time s, position) keys."""
+    t = stamps / S
+    keys_t = np.array([k for k, _ in events])
+    keys_p = np.array([p for _, p in events])
+    return np.stack([np.interp(t, keys_t, keys_p[:, i]) for i in range(3)], axis=1)
+
+
+def _scene(grasp_s: float = 3.0, release_s: float = 6.0) -> tuple[Locations, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """A cup at A until the grasp, carried, at B after the release; seen every frame at 5 Hz."""
+    a, b = np.array([1.0, 0.0, 0.8]), np.array([1.0, 0.5, 0.8])
+    frames = np.arange(0, 10 * S, S // 5)
+    stamps, voxels, cents = [], [], []
+    for f in frames:
+        t = f / S
+        if t < grasp_s + 0.4:
+            pos = a
+        elif t > release_s - 0.4:
+            pos = b
+        else:
+            continue  # carried: not detected in any voxel
+        stamps.append(f)
+        voxels.append(np.floor(pos / 0.15))
+        cents.append(pos)
+    loc = Locations(np.array(stamps), np.full(len(stamps), 0.04), np.arange(len(stamps)),
+                    np.array(voxels, dtype=np.int64), np.array(cents))
+    hand_t = np.arange(0, 10 * S, S // 15)
+    rest = np.array([1.4, 0.2, 0.9])
+    right = _hand_path(hand_t, [(0, rest), (grasp_s - 1, rest), (grasp_s, a + [0.04, 0, 0]), (grasp_s + 0.4, a + [0.04, 0, 0]),
+                                (release_s - 0.4, b + [0.04, 0, 0]), (release_s, b + [0.04, 0, 0]), (release_s + 1, rest), (10, rest)])
+    left = np.tile(np.array([1.4, -0.4, 0.9]), (len(hand_t), 1))
+    return loc, frames, hand_t, {"left": left, "right": right}
+
+
+def test_grasp_and_release_are_found_where_contact_begins_and_ends(cfg: Config) -> None:
+    loc, frames, hand_t, hands = _scene()
+    result = choose(candidates(loc, frames, hand_t, hands, cfg.detect))
+    assert result.grasp is not None and result.release is not None
+    assert result.grasp.hand == "right" and result.release.hand == "right"
+    assert result.grasp.event_ns / S == pytest.approx(3.0, abs=0.1)
+    assert result.release.event_ns / S == pytest.approx(6.0, abs=0.1)
+    assert result.grasp.p_before >= 0.5 > result.grasp.p_after
+    assert result.release.p_before < 0.5 <= result.release.p_after
+
+
+def test_a_hand_farther_than_the_threshold_gives_no_candidate(cfg: Config) -> None:
+    loc, frames, hand_t, hands = _scene()
+    far = {"left": hands["left"], "right": hands["right"] + np.array([0.0, 0.0, 0.3])}
+    assert candidates(loc, frames, hand_t, far, cfg.detect) == []
+
+
+def test_a_voxel_needs_more_than_one_detection(cfg: Config) -> None:
+    loc, frames, hand_t, hands = _scene()
+    one = Locations(loc.det_stamp_ns[:1], loc.det_extent[:1], loc.obs_det[:1], loc.obs_voxel[:1], loc.obs_centroid[:1])
+    assert candidates(one, frames, hand_t, hands, cfg.detect) == []
+
+
+def test_existence_smoothing_keeps_its_level() -> None:
+    series = np.r_[np.ones(50), np.zeros(50)]
+    smooth = smooth_existence(series, 10)
+    assert smooth[:40] == pytest.approx(1.0) and smooth[60:] == pytest.approx(0.0)
+    assert 0.3 < smooth[50] < 0.7
+
+
+def _cand(kind: str, start: float, end: float, hand: str = "right", pb: float = 0.9, pa: float = 0.1) -> Candidate:
+    if kind == "release":
+        pb, pa = pa, pb
+    return Candidate((0, 0, 0), hand, int(start * S), int(start * S), int(end * S), 0.05, pb, pa, kind, (0.0, 0.0, 0.0), 5)
+
+
+def test_a_release_before_the_grasp_is_not_paired_with_it() -> None:
+    early_release = _cand("release", 1.0, 1.5)
+    grasp = _cand("grasp", 3.0, 3.5)
+    late_release = dataclass_replace(_cand("release", 6.0, 6.5), pb=0.3, pa=0.6)
+    result = choose([early_release, grasp, late_release])
+    assert result.grasp is grasp and result.release is late_release
+
+
+def dataclass_replace(c: Candidate, **kw: float) -> Candidate:
+    import dataclasses
+
+    return dataclasses.replace(c, p_before=kw.get("pb", c.p_before), p_after=kw.get("pa", c.p_after))
+
+
+def test_the_same_hand_is_preferred() -> None:
+    grasp = _cand("grasp", 3.0, 3.5, hand="left")
+    right_release = _cand("release", 6.0, 6.5, hand="right")
+    left_release = dataclass_replace(_cand("release", 6.0, 6.5, hand="left"), pb=0.4, pa=0.6)
+    result = choose([grasp, right_release, left_release])
+    assert result.release is left_release
+
+
+def test_circle_fit_recovers_a_door_swing() -> None:
+    hinge, radius = np.array([1.0, -0.5, 0.9]), 0.45
+    angles = np.linspace(0, 1.4, 40)
+    path = hinge + radius * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
+    path += np.random.default_rng(0).normal(0, 0.005, path.shape)
+    circle = fit_circle(path)
+    assert circle is not None
+    assert circle.radius == pytest.approx(radius, abs=0.01)
+    assert np.linalg.norm(circle.centre - hinge) < 0.015
+    assert abs(circle.axis[2]) == pytest.approx(1.0, abs=0.01) and circle.axis[2] > 0
+    assert circle.angle == pytest.approx(1.4, abs=0.05)
+
+
+def test_waypoints_are_spaced_and_keep_the_ends() -> None:
+    path = np.stack([np.linspace(0, 1, 101), np.zeros(101), np.zeros(101)], axis=1)
+    wp = waypoints(path, 0.05)
+    assert wp[0] == pytest.approx([0, 0, 0]) and wp[-1] == pytest.approx([1, 0, 0])
+    assert np.all(np.diff(wp[:, 0]) <= 0.05 + 1e-9) and len(wp) == 21
+
+
+def test_task_groups_merge_verbs_of_one_task() -> None:
+    cup = {"name": "cup", "attributes": {}}
+    groups = task_group([{"verb": "pick", "object": cup, "type": "pick-place"}, {"verb": "place", "object": cup, "type": "pick-place"}])
+    assert [(g["type"], g["verbs"]) for g in groups] == [("pick-place", ["pick", "place"])]
