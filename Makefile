@@ -47,3 +47,7 @@ clean:
 # Rewrite the golden artifacts of the samples (tests/golden/), on purpose.
 golden: setup
 	$(BIN)/python -m tests.golden
+
+# foa run on every recording under DATA, JOBS at a time, into OUT; a summary at the end.
+batch: setup
+	$(FOA) batch $(DATA) -o $(OUT) --jobs $(JOBS)

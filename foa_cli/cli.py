@@ -262,6 +262,62 @@ def parse_bench_cmd(
     out.print(table)
 
 
+@app.command("batch")
+def batch_cmd(
+    data: Path = typer.Argument(..., help="A folder: every .mcap file and rosbag2 folder under it is run."),
+    output: Path = OUT_OPT,
+    jobs: int = typer.Option(1, "--jobs", "-j", min=1, help="Recordings run in parallel."),
+    detector: Optional[DetectorName] = DETECTOR_OPT,
+    force: bool = FORCE_OPT,
+) -> None:
+    """foa run on every recording under DATA, in parallel; a failure does not stop the rest."""
+    import subprocess
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    from foa_cli.recording.reader import find_recordings
+
+    recordings = find_recordings(data)
+    if not recordings:
+        raise UsageError(f"{data}: no .mcap file or rosbag2 folder under it")
+    extra = (["--detector", detector.value] if detector else []) + (["--force"] if force else [])
+    opts = ([f"--config={_state['config']}"] if _state["config"] else []) + [f"--set={s}" for s in _state["set"]]
+
+    def one(rec: Path) -> tuple[Path, int, str, float]:
+        t0 = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "foa_cli", *opts, "run", str(rec), "-o", str(output), *extra],
+                              capture_output=True, text=True)
+        lines = (proc.stderr or proc.stdout).strip().splitlines()
+        return rec, proc.returncode, lines[-1] if lines else "", time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        results = list(pool.map(one, recordings))
+    failed = [r for r in results if r[1] != 0]
+    table = Table(title=f"foa batch: {len(results) - len(failed)} of {len(results)} ok in {time.perf_counter() - t0:.1f} s (jobs {jobs})")
+    for col in ("recording", "exit", "s", "result"):
+        table.add_column(col)
+    for rec, code, line, secs in results:
+        table.add_row(str(rec), str(code), f"{secs:.1f}", "ok" if code == 0 else line)
+    out.print(table)
+    if failed:
+        raise typer.Exit(1)
+
+
+@app.command("plot")
+def plot_cmd(
+    folder: Path = typer.Argument(..., help="OUT/NAME/: a recording's artifacts."),
+    recording: Optional[Path] = typer.Option(None, "--recording", help="The recording (default: the one that made the artifacts)."),
+) -> None:
+    """PNG figures like the paper's Fig. 3 and Fig. 4, and the frames at grasp and release."""
+    from foa_cli.plot import plot
+    from foa_cli.recording.reader import Recording
+
+    rec_path = recording or stages.source_of(folder)
+    for path in plot(Recording(rec_path, cfg().recording), cfg(), folder):
+        out.print(f"wrote {path}", highlight=False)
+
+
 class Scenario(str, Enum):
     pick_place = "pick-place"
     open = "open"

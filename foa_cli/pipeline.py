@@ -93,6 +93,25 @@ def _cached(path: Path, key: str, force: bool) -> Optional[dict[str, Any]]:
     return meta if isinstance(meta, dict) and meta.get("inputs_sha256") == key else None
 
 
+SOURCE_JSON = "source.json"
+
+
+def _note_source(rec: Recording, out: Path) -> None:
+    """OUT/NAME/source.json: which recording made the artifacts (for foa plot); not an artifact of the method."""
+    path = artifacts.stage_dir(out, rec.name) / SOURCE_JSON
+    doc = {"recording": str(rec.path.resolve()), "fingerprint": rec.fingerprint()}
+    if not path.exists() or json.loads(path.read_text(encoding="utf-8") or "{}") != doc:
+        artifacts.write_atomic(path, (json.dumps(doc, indent=2) + "\n").encode())
+
+
+def source_of(folder: Path) -> Path:
+    """The recording that made the artifacts in ``folder``."""
+    try:
+        return Path(json.loads((folder / SOURCE_JSON).read_text(encoding="utf-8"))["recording"])
+    except (FileNotFoundError, KeyError, ValueError):
+        raise ArtifactError(f"{folder}: no {SOURCE_JSON}; give the recording with --recording REC") from None
+
+
 def _t(rec: Recording, stamp: int) -> float:
     return round(float(rec.t(stamp)), 6)
 
@@ -122,6 +141,7 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
     rec = Recording(recording, cfg.recording)
     parse_doc = artifacts.read_json(artifacts.stage_dir(out, rec.name) / artifacts.PARSE_JSON, "foa.parse/v1")
     target = _target_of(rec, parse_doc)
+    _note_source(rec, out)
     table, det_meta, det_key = measured_detections(rec, cfg, detector, out, force, progress)
     det_name = det_meta["detector"]
     key = artifacts.digest("select", det_key, parse_doc.get("inputs_sha256"), dataclasses.asdict(cfg.select))

@@ -47,6 +47,13 @@ def recording_files(path: Path) -> list[Path]:
     return files
 
 
+def find_recordings(root: Path) -> list[Path]:
+    """Every recording under ``root``: rosbag2 folders, and .mcap files outside them, sorted."""
+    bags = sorted(p.parent for p in root.rglob("metadata.yaml"))
+    files = sorted(p for p in root.rglob("*.mcap") if not any(b in p.parents for b in bags))
+    return sorted(bags + files)
+
+
 def recording_name(path: Path) -> str:
     """The name artifacts are stored under: the file stem or the folder name."""
     return path.name if path.is_dir() else path.stem
