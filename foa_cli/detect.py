@@ -255,7 +255,10 @@ def _clusters(cands: list[Candidate]) -> list[list[Candidate]]:
 
 
 def _best(group: list[Candidate]) -> Candidate:
-    return min(group, key=lambda c: (-round(credibility(c), 6), c.distance_m, c.stamp_ns))
+    """The member where the hand came nearest, among the well-evidenced ones: the contact itself."""
+    top = max(credibility(c) for c in group)
+    strong = [c for c in group if credibility(c) >= 0.6 * top]
+    return min(strong, key=lambda c: (round(c.distance_m, 4), -round(credibility(c), 6), c.stamp_ns))
 
 
 def choose(cands: list[Candidate]) -> GraspRelease:

@@ -166,15 +166,45 @@ def _other(side: str) -> str:
     return "left" if side == "right" else "right"
 
 
-def _place_free(rng: np.random.Generator, taken: list[Array], lo: Array, hi: Array, gap: float) -> Array:
-    for _ in range(200):
+def _place_free(rng: np.random.Generator, taken: list[Array], lo: Array, hi: Array, gap: float,
+                hides: Optional[Array] = None, camera_x: float = 0.0) -> Array:
+    """A random spot at least ``gap`` from every taken one (and, with ``hides``, not in front of it)."""
+    for _ in range(400):
         p = rng.uniform(lo, hi)
-        if all(np.linalg.norm(p[:2] - q[:2]) >= gap for q in taken):
+        if all(np.linalg.norm(p[:2] - q[:2]) >= gap for q in taken) and (hides is None or not _in_front(p, hides, camera_x)):
             return p
     return rng.uniform(lo, hi)
 
 
-def _pick_place_scene(rng: np.random.Generator, spatial: bool, kinds: dict[str, Any]) -> tuple[list[SceneObject], SceneObject]:
+def _in_front(a: Array, b: Array, camera_x: float, width: float = 0.12) -> bool:
+    """True when an object at ``a`` stands between the camera and one at ``b`` (seen from above)."""
+    da, db = a[0] - camera_x, b[0] - camera_x
+    if da >= db:
+        return False
+    bearing = abs(np.arctan2(a[1], da) - np.arctan2(b[1], db))
+    return bool(bearing < width / max(da, 0.1))
+
+
+def _placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Array, hi: Array, gap: float,
+                    camera_x: float) -> Array:
+    """A destination at least ``gap`` from every object that none of them hides from the camera.
+
+    A recording whose target cannot be seen tests nothing (the paper left such
+    recordings out); without a spot that satisfies both, the visible spot
+    farthest from the others.
+    """
+    spots = rng.uniform(lo, hi, size=(2000, 3))
+    clear = np.array([min((np.linalg.norm(p[:2] - o.position[:2]) for o in objects), default=np.inf) for p in spots])
+    visible = np.array([not any(_in_front(o.position, p, camera_x) for o in objects) for p in spots])
+    ok = np.flatnonzero(visible & (clear >= gap))
+    if len(ok):
+        return spots[ok[0]]
+    pool = np.flatnonzero(visible) if visible.any() else np.arange(len(spots))
+    return spots[pool[int(np.argmax(clear[pool]))]]
+
+
+def _pick_place_scene(rng: np.random.Generator, spatial: bool, kinds: dict[str, Any],
+                      camera_x: float = 0.0) -> tuple[list[SceneObject], SceneObject]:
     klass = str(rng.choice(list(kinds)))
     shape, size, colours, _ = kinds[klass]
     colour = str(rng.choice(colours))
@@ -191,13 +221,14 @@ def _pick_place_scene(rng: np.random.Generator, spatial: bool, kinds: dict[str, 
         if kinds is PHOTO_KINDS:  # one of each photographed class: they differ by name, not colour
             for ident, k2 in enumerate([k for k in PHOTO_KINDS if k != klass], start=2):
                 s2, z2, c2, _ = PHOTO_KINDS[k2]
-                p = _place_free(rng, taken, np.array([0.72, -0.35, TABLE_Z]), np.array([1.1, 0.35, TABLE_Z]), 0.2)
+                p = _place_free(rng, taken, np.array([0.72, -0.35, TABLE_Z]), np.array([1.1, 0.35, TABLE_Z]), 0.2,
+                                hides=target.position, camera_x=camera_x)
                 taken.append(p)
                 objects.append(SceneObject(ident, k2, c2[0], s2, z2, p + (np.array([0, 0, z2[0]]) if s2 == "sphere" else 0)))
             return objects, target
         near_lo = np.array([max(0.72, base[0] - 0.3), base[1] - 0.3, TABLE_Z])
         near_hi = np.array([min(1.18, base[0] + 0.3), base[1] + 0.3, TABLE_Z])
-        p = _place_free(rng, taken, near_lo, near_hi, 0.16)
+        p = _place_free(rng, taken, near_lo, near_hi, 0.16, hides=target.position, camera_x=camera_x)
         objects.append(SceneObject(2, klass, str(rng.choice(others)), shape, size,
                                    p + (np.array([0, 0, size[0]]) if shape == "sphere" else 0)))
         taken.append(p)
@@ -206,7 +237,8 @@ def _pick_place_scene(rng: np.random.Generator, spatial: bool, kinds: dict[str, 
             s2, z2, c2, _ = kinds[k2]
             # Never the target's twin: the instruction must single the target out.
             c2 = tuple(c for c in c2 if (k2, c) != (klass, colour)) or tuple(c for c in COLOURS_BGR if c != colour)
-            p = _place_free(rng, taken, np.array([0.72, -0.5, TABLE_Z]), np.array([1.18, 0.5, TABLE_Z]), 0.16)
+            p = _place_free(rng, taken, np.array([0.72, -0.5, TABLE_Z]), np.array([1.18, 0.5, TABLE_Z]), 0.16,
+                            hides=target.position, camera_x=camera_x)
             taken.append(p)
             objects.append(SceneObject(ident, k2, str(rng.choice(c2)), s2, z2,
                                        p + (np.array([0, 0, z2[0]]) if s2 == "sphere" else 0)))
@@ -224,12 +256,13 @@ def _instruction(rng: np.random.Generator, target: SceneObject, kinds: dict[str,
 def build(scenario: str, condition: str, seed: int, photos: bool = False) -> Demo:
     """The scripted demonstration for one scenario, condition and seed."""
     kinds = PHOTO_KINDS if photos else KINDS
+    camera_x = 0.45 if photos else 0.0  # where record.rig puts the head camera
     rng = np.random.default_rng([seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition)])
     spatial = condition in ("spatial", "both")
     temporal = condition in ("temporal", "both")
     hand = str(rng.choice(["left", "right"]))
     if scenario == "pick-place":
-        objects, target = _pick_place_scene(rng, spatial, kinds)
+        objects, target = _pick_place_scene(rng, spatial, kinds, camera_x)
         appliance = None
         person = np.array([1.55, float(np.clip(target.position[1], -0.25, 0.25)) - (0.18 if hand == "right" else -0.18), 0.0])
         contact = target.centre + np.array([0.05, 0, 0.0])
@@ -248,14 +281,14 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False) -> Dem
         person = np.array([1.6, handle[1] + (0.45 if hand == "left" else 0.2), 0.0])
         contact = handle
         instruction = [str(rng.choice(["Open the {}.", "Could you open the {}?", "Now I open the {}"])).format(spoken)]
-    return _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal)
+    return _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x)
 
 
 def hash_condition(condition: str) -> int:
     return {"clean": 0, "spatial": 1, "temporal": 2, "both": 3}[condition]
 
 
-def _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal) -> Demo:  # type: ignore[no-untyped-def]
+def _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x) -> Demo:  # type: ignore[no-untyped-def]
     tracks = {side: Track() for side in ("left", "right")}
     for side in tracks:
         tracks[side].key(0.0, _rest(person, side))
@@ -285,8 +318,7 @@ def _script(rng, scenario, condition, instruction, person, hand, objects, target
     carry = Track()
     if appliance is None:
         start = target.centre
-        dest = _place_free(rng, [o.position for o in objects], np.array([0.78, -0.45, TABLE_Z]),
-                           np.array([1.12, 0.45, TABLE_Z]), 0.32)
+        dest = _placed_visibly(rng, objects, np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]), 0.32, camera_x)
         dest_centre = dest + target.centre - np.array([target.position[0], target.position[1], TABLE_Z])
         carry.key(grasp_t, start)
         carry.key(t, start)
