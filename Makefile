@@ -51,3 +51,6 @@ golden: setup
 # foa run on every recording under DATA, JOBS at a time, into OUT; a summary at the end.
 batch: setup
 	$(FOA) batch $(DATA) -o $(OUT) --jobs $(JOBS)
+
+bench-parse: setup
+	$(FOA) parse-bench

@@ -128,8 +128,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
         hands = _hands_px(rec, skeleton, frame, invert(env_T_cam)) if cfg.select.ssd.hand_crops else np.zeros((0, 2))
         body = None
         if skeleton is not None:
-            joints = np.stack([skeleton.sample(j, np.array([frame.stamp_ns]), gap)[0] for j in range(skeleton.joints.shape[1])])
-            body = body_points(joints)
+            body = body_points(skeleton.pose_at(frame.stamp_ns, gap))
         for box in detect(frame, hands):
             if box.score < cfg.select.min_score:
                 continue

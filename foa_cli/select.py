@@ -21,6 +21,7 @@ from foa_cli.parse import Target
 
 COLOR_LABELS = ("red", "yellow", "green", "cyan", "blue", "magenta", "black", "white")
 _GREY = 8
+_MAX_POINTS = 6000  # points kept per detection; a larger box is subsampled evenly
 
 
 @dataclass(frozen=True)
@@ -108,6 +109,11 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
             pick = in_band & fg
             if pick.sum() < cfg.min_points:
                 pick = in_band
+            if pick.sum() > _MAX_POINTS:  # a fridge's box: every k-th pixel describes it as well
+                k = int(np.ceil(np.sqrt(pick.sum() / _MAX_POINTS)))
+                sparse = np.zeros_like(pick)
+                sparse[::k, ::k] = True
+                pick &= sparse
             if pick.sum() >= cfg.min_points:
                 z = d[pick].astype(np.float64)
                 r = rays[y0:y1, x0:x1][pick]
@@ -122,11 +128,13 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
 
 def _away_from(points: Array, body: Array, radius: float) -> NDArray[np.bool_]:
     """Points farther than ``radius`` from every body point."""
-    keep = np.ones(len(points), bool)
-    for start in range(0, len(points), 4096):
-        chunk = points[start:start + 4096]
-        d2 = ((chunk[:, None, :] - body[None, :, :]) ** 2).sum(axis=2)
-        keep[start:start + 4096] = d2.min(axis=1) > radius * radius
+    lo, hi = body.min(axis=0) - radius, body.max(axis=0) + radius
+    keep = ~np.all((points >= lo) & (points <= hi), axis=1)  # most points are nowhere near the body
+    near = np.flatnonzero(~keep)
+    if len(near):
+        p = points[near]
+        d2 = (p * p).sum(axis=1)[:, None] + (body * body).sum(axis=1)[None, :] - 2.0 * p @ body.T
+        keep[near] = d2.min(axis=1) > radius * radius
     return keep
 
 
@@ -159,10 +167,12 @@ def _summarise(color: str, points: Array, voxel: float) -> Measurement:
     mean = points.mean(axis=0)
     extent = float(np.percentile(np.linalg.norm(points - mean, axis=1), 90))
     vox = np.floor(points / voxel).astype(np.int64)
-    uniq, inverse, counts = np.unique(vox, axis=0, return_inverse=True, return_counts=True)
-    sums = np.zeros((len(uniq), 3))
-    np.add.at(sums, inverse.ravel(), points)
-    return Measurement(color, mean, len(points), extent, uniq, counts, sums / counts[:, None])
+    # One int64 key per voxel (21 bits an axis): a 1-D unique is far faster than unique(axis=0).
+    keys = ((vox[:, 0] + 2**20) << 42) | ((vox[:, 1] + 2**20) << 21) | (vox[:, 2] + 2**20)
+    uniq, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    sums = np.stack([np.bincount(inverse, weights=points[:, k], minlength=len(uniq)) for k in range(3)], axis=1)
+    cells = np.stack([(uniq >> 42) - 2**20, ((uniq >> 21) & (2**21 - 1)) - 2**20, (uniq & (2**21 - 1)) - 2**20], axis=1)
+    return Measurement(color, mean, len(points), extent, cells, counts, sums / counts[:, None])
 
 
 def voxel_of(xyz: Array, size: float) -> NDArray[np.int64]:

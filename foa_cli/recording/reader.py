@@ -8,6 +8,7 @@ from the recording's first message.
 from __future__ import annotations
 
 import hashlib
+import struct
 from collections import Counter, deque
 from collections.abc import Iterator
 from functools import cached_property
@@ -20,12 +21,51 @@ import yaml
 from foa_cli.config import RecordingConfig
 from foa_cli.errors import RecordingError
 from foa_cli.geometry import apply
-from foa_cli.recording import decode, mcapio
+from foa_cli.recording import decode, fastcdr, mcapio
 from foa_cli.recording.roles import COMPRESSED, Role, normalise_type, require, resolve_roles
 from foa_cli.recording.tf import TfBuffer
 from foa_cli.recording.types import NUM_JOINTS, CameraModel, Detection, Frame, Skeleton
 
 _EMIT_LAG_NS = 1_000_000_000  # a colour image waits at most 1 s of log time for its depth
+
+
+def _prefetched(items: Iterator[Any], depth: int) -> Iterator[Any]:
+    """Run an iterator in a thread, ``depth`` items ahead; its exceptions are raised here."""
+    import queue
+    import threading
+
+    q: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=depth)
+    stop = threading.Event()
+
+    def work() -> None:
+        try:
+            for item in items:
+                while not stop.is_set():
+                    try:
+                        q.put(("item", item), timeout=0.1)
+                        break
+                    except queue.Full:
+                        continue
+                if stop.is_set():
+                    return
+            q.put(("end", None))
+        except BaseException as err:  # handed to the consumer
+            q.put(("error", err))
+
+    thread = threading.Thread(target=work, daemon=True)
+    thread.start()
+    try:
+        while True:
+            kind, value = q.get()
+            if kind == "item":
+                yield value
+            elif kind == "error":
+                raise value
+            else:
+                return
+    finally:
+        stop.set()
+        thread.join(timeout=5)
 
 
 def recording_files(path: Path) -> list[Path]:
@@ -70,6 +110,7 @@ class Recording:
         self.scans = [mcapio.scan(f, self.salvage) for f in self.files]
         self.decoder = mcapio.Ros2Decoder()
         self.dropped: Counter[str] = Counter()
+        self._skeleton: Optional[Skeleton] = None
         self._check_encodings()
 
     # -- summary ---------------------------------------------------------------
@@ -146,13 +187,36 @@ class Recording:
         return self.roles[role].topic is not None
 
     # -- raw iteration ---------------------------------------------------------
+    def raw_messages(self, topics: set[str]) -> Iterator[mcapio.RawMessage]:
+        """Undecoded messages of ``topics``, file after file."""
+        for f in self.files:
+            yield from mcapio.iter_messages(f, topics, self.salvage)
+
     def messages(self, topics: set[str]) -> Iterator[tuple[mcapio.RawMessage, Any]]:
         """(raw, decoded) messages of ``topics``; undecodable ones are counted."""
-        for f in self.files:
-            for raw in mcapio.iter_messages(f, topics, self.salvage):
-                msg = self.decoder.decode(raw)
-                if msg is not None:
-                    yield raw, msg
+        for raw in self.raw_messages(topics):
+            msg = self.decoder.decode(raw)
+            if msg is not None:
+                yield raw, msg
+
+    def _marker_joints(self, topic: str) -> Iterator[list[fastcdr.Joint]]:
+        """Each MarkerArray's joints: the fast decoder where the schema allows, else the generic one."""
+        layouts: dict[int, Optional[str]] = {}
+        for raw in self.raw_messages({topic}):
+            sid = raw.schema.id if raw.schema else 0
+            if sid not in layouts:
+                layouts[sid] = fastcdr.layout(raw.schema.data.decode("utf-8", "replace")) if raw.schema else None
+            kind = layouts[sid]
+            if kind is not None and raw.message_encoding == "cdr":
+                try:
+                    yield fastcdr.decode_markers(raw.data, kind)
+                    continue
+                except (struct.error, ValueError, UnicodeDecodeError):
+                    self.decoder.failures[topic] = self.decoder.failures.get(topic, 0) + 1
+                    continue
+            msg = self.decoder.decode(raw)
+            if msg is not None:
+                yield decode.markers(msg)
 
     def _peek_encoding(self, topic: str) -> str:
         for _, msg in self.messages({topic}):
@@ -227,13 +291,18 @@ class Recording:
         return out
 
     def skeleton(self) -> Skeleton:
-        """The followed body's 32 joints over time, in the environment frame."""
+        """The followed body's 32 joints over time, in the environment frame (read once)."""
+        if self._skeleton is None:
+            self._skeleton = self._read_skeleton()
+        return self._skeleton
+
+    def _read_skeleton(self) -> Skeleton:
         topic = self.topic("skeleton")
         bodies: dict[int, dict[int, np.ndarray]] = {}
         frames: dict[str, Any] = {}
         cam_pos: dict[int, list[float]] = {}
-        for _, msg in self.messages({topic}):
-            for body, joint, frame_id, stamp, x, y, z in decode.markers(msg):
+        for joints in self._marker_joints(topic):
+            for body, joint, frame_id, stamp, x, y, z in joints:
                 if joint >= NUM_JOINTS:
                     continue
                 row = bodies.setdefault(body, {}).setdefault(stamp, np.full((NUM_JOINTS, 3), np.nan))
@@ -249,12 +318,17 @@ class Recording:
         joints = np.stack([bodies[body][s] for s in stamps])
         return Skeleton(body, stamps, joints, self.env_frame)
 
-    def _joint_to_env(self, cache: dict[str, Any], frame_id: str, stamp: int, xyz: tuple[float, float, float]) -> np.ndarray:
-        static = cache.get(frame_id)
+    def _joint_to_env(self, cache: dict[Any, Any], frame_id: str, stamp: int, xyz: tuple[float, float, float]) -> np.ndarray:
+        # A static path is looked up once; a moving one once per stamp (a message's joints share it).
+        static = cache.get(("static", frame_id))
         if static is None:
-            is_static = self.tf.is_static_path(self.env_frame, frame_id)
-            static = cache[frame_id] = self.to_env(frame_id, stamp) if is_static else False
-        tf = static if static is not False else self.to_env(frame_id, stamp)
+            static = cache[("static", frame_id)] = self.tf.is_static_path(self.env_frame, frame_id)
+        key = (frame_id, 0 if static else stamp)
+        tf = cache.get(key)
+        if tf is None:
+            if len(cache) > 256:
+                cache.clear()
+            tf = cache[key] = self.to_env(frame_id, stamp)
         return apply(tf, np.array(xyz))
 
     def _choose_body(self, bodies: dict[int, Any], dist: dict[int, list[float]]) -> int:
@@ -267,7 +341,18 @@ class Recording:
             return self.cfg.body_id
         return min(bodies, key=lambda b: (float(np.median(dist[b])) if dist.get(b) else np.inf, b))
 
-    def frames(self) -> Iterator[Frame]:
+    def frames(self, prefetch: int = 4) -> Iterator[Frame]:
+        """Colour frames with their depth, decoded ``prefetch`` frames ahead in a thread.
+
+        Decompression and decoding release the GIL, so reading overlaps with
+        what the caller does with each frame; at most ``prefetch`` frames wait.
+        """
+        if prefetch <= 0:
+            yield from self._frames()
+            return
+        yield from _prefetched(self._frames(), prefetch)
+
+    def _frames(self) -> Iterator[Frame]:
         """Colour frames in stamp order, each with the depth nearest in stamp.
 
         A frame whose colour cannot be decoded is dropped and counted; a depth

@@ -101,6 +101,20 @@ class Skeleton:
         """N x 3 positions of one joint."""
         return self.joints[:, index, :]
 
+    def pose_at(self, stamp_ns: int, max_gap_ns: int) -> Array:
+        """All 32 joints at one stamp (32 x 3), interpolated; NaN where a joint is not tracked near it."""
+        st = self.stamps_ns
+        i = int(np.clip(np.searchsorted(st, stamp_ns), 1, max(len(st) - 1, 1)))
+        if len(st) < 2:
+            return self.joints[0].copy() if len(st) and abs(int(st[0]) - stamp_ns) <= max_gap_ns else np.full((self.joints.shape[1], 3), np.nan)
+        t0, t1 = int(st[i - 1]), int(st[i])
+        if t1 - t0 > max_gap_ns or stamp_ns < int(st[0]) - max_gap_ns // 2 or stamp_ns > int(st[-1]) + max_gap_ns // 2:
+            return np.full((self.joints.shape[1], 3), np.nan)
+        a = float(np.clip((stamp_ns - t0) / max(t1 - t0, 1), 0.0, 1.0))
+        pose = (1 - a) * self.joints[i - 1] + a * self.joints[i]
+        # A joint missing at one end: take the other end's sample.
+        return np.where(np.isnan(pose), np.where(np.isnan(self.joints[i - 1]), self.joints[i], self.joints[i - 1]), pose)
+
     def sample(self, index: int, stamps_ns: NDArray[np.int64], max_gap_ns: int) -> Array:
         """Joint positions at ``stamps_ns``, linearly interpolated.
 
