@@ -1,0 +1,54 @@
+"""The fast MarkerArray decoder agrees with mcap_ros2's on every field foa reads."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from mcap_ros2._dynamic import generate_dynamic, serialize_dynamic
+
+from foa_cli.recording import decode, fastcdr
+from foa_cli.recording.msgdefs import msgdef
+from foa_cli.synth.record import _marker
+
+HUMBLE = msgdef("visualization_msgs/MarkerArray")
+FOXY = HUMBLE.replace("string texture_resource\nsensor_msgs/CompressedImage texture\nUVCoordinate[] uv_coordinates\n", "") \
+             .replace("MeshFile mesh_file\n", "")
+
+
+def _codec(text: str) -> tuple:  # type: ignore[type-arg]
+    name = "visualization_msgs/msg/MarkerArray"
+    return serialize_dynamic(name, text)[name], generate_dynamic(name, text)[name]
+
+
+def _foxy(marker: dict) -> dict:  # type: ignore[type-arg]
+    return {k: v for k, v in marker.items() if k not in ("texture_resource", "texture", "uv_coordinates", "mesh_file")}
+
+
+def test_layouts_are_recognised() -> None:
+    assert fastcdr.layout(HUMBLE) == "humble"
+    assert fastcdr.layout(FOXY) == "foxy"
+    assert fastcdr.layout(msgdef("sensor_msgs/Image")) is None
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 5), st.integers(0, 31), st.floats(-5, 5), st.floats(-5, 5), st.floats(0.2, 6),
+                          st.sampled_from([0, 2, 3]), st.text(max_size=5), st.integers(0, 3)), max_size=40),
+       st.sampled_from(["humble", "foxy"]))
+def test_fast_decoder_matches_mcap_ros2(markers: list, kind: str) -> None:  # type: ignore[type-arg]
+    encode, generic = _codec(HUMBLE if kind == "humble" else FOXY)
+    msgs = []
+    for body, joint, x, y, z, action, text, npoints in markers:
+        m = _marker(1_760_000_000_123_456_789 + joint, body * 100 + joint, np.array([x, y, z]))
+        m.update(action=action, text=text, ns=text[::-1], points=[{"x": 1.0, "y": 2.0, "z": 3.0}] * npoints)
+        msgs.append(m if kind == "humble" else _foxy(m))
+    data = encode({"markers": msgs})
+    assert fastcdr.decode_markers(data, kind) == decode.markers(generic(data))
+
+
+def test_truncated_data_raises() -> None:
+    encode, _ = _codec(HUMBLE)
+    data = encode({"markers": [_marker(1, 16, np.zeros(3))] * 3})
+    with pytest.raises((ValueError, Exception)):
+        fastcdr.decode_markers(data[: len(data) // 2], "humble")
