@@ -45,8 +45,12 @@ def test_inspect_reads_every_fixture(path: Path, capsys: pytest.CaptureFixture[s
 def test_inspect_table_names_the_roles(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     code, out, _ = run(capsys, monkeypatch, "inspect", str(SAMPLES / "pick-place-spatial.mcap"))
     assert code == 0
-    for text in ("/body_tracking_data", "skeleton", "/rgb/image_raw/compressed", "colour", "5.00"):
+    for text in ("/body_tracking_data", "skeleton", "/rgb/image_raw/compressed", "colour"):
         assert text in out
+    import re
+
+    rates = [float(r) for r in re.findall(r"compressed.*?│\s+\d+\s+│\s+([\d.]+)", out)]
+    assert rates and abs(rates[0] - 5.0) < 0.1
 
 
 @pytest.mark.parametrize(("content", "message"), [

@@ -320,7 +320,7 @@ def iter_messages(path: Path, topics: Optional[set[str]], salvage: bool = False)
 
 
 def _iter_seeking(f: BinaryIO, summary: Any, topics: Optional[set[str]]) -> Iterator[RawMessage]:
-    reader = SeekingReader(f)
+    reader = SeekingReader(f, validate_crcs=True)  # a chunk of another compression fails its CRC, not silently
     reader._summary = summary  # reuse the summary read once
     for schema, channel, message in reader.iter_messages(topics=sorted(topics) if topics is not None else None):
         yield RawMessage(
@@ -332,7 +332,7 @@ def _iter_seeking(f: BinaryIO, summary: Any, topics: Optional[set[str]]) -> Iter
 def _iter_streaming(f: BinaryIO, topics: Optional[set[str]]) -> Iterator[RawMessage]:
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
-    for record in StreamReader(f).records:
+    for record in StreamReader(f, validate_crcs=True).records:
         if isinstance(record, Message):
             channel = channels.get(record.channel_id)
             if channel is None or (topics is not None and channel.topic not in topics):

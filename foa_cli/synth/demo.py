@@ -50,14 +50,20 @@ def min_jerk(s: Array) -> Array:
 
 @dataclass
 class Track:
-    """A piecewise min-jerk path through keyframes (time s, position m)."""
+    """A piecewise min-jerk path through keyframes (time s, position m).
+
+    A segment may arc: it rises ``arc`` metres at its middle, as a hand that
+    reaches over a table does, without stopping on the way.
+    """
 
     times: list[float] = field(default_factory=list)
     points: list[Array] = field(default_factory=list)
+    arcs: list[float] = field(default_factory=list)
 
-    def key(self, t: float, p: Array) -> None:
+    def key(self, t: float, p: Array, arc: float = 0.0) -> None:
         self.times.append(float(t))
         self.points.append(np.asarray(p, dtype=np.float64))
+        self.arcs.append(float(arc))
 
     def at(self, t: float) -> Array:
         ts = self.times
@@ -68,7 +74,10 @@ class Track:
         i = int(np.searchsorted(ts, t, side="right"))
         s = (t - ts[i - 1]) / max(ts[i] - ts[i - 1], 1e-9)
         a = float(min_jerk(np.array(s)))
-        return (1 - a) * self.points[i - 1] + a * self.points[i]
+        out = (1 - a) * self.points[i - 1] + a * self.points[i]
+        if self.arcs[i]:
+            out[2] += self.arcs[i] * np.sin(np.pi * a)
+        return out
 
 
 @dataclass
@@ -307,11 +316,8 @@ def _script(rng, scenario, condition, instruction, person, hand, objects, target
         main.key(t, _rest(person, hand))
         t += rng.uniform(0.2, 0.5)
         main.key(t, _rest(person, hand))
-    approach = contact + np.array([0.08, 0, 0.10])
-    t += rng.uniform(0.7, 1.0)
-    main.key(t, approach)
-    t += rng.uniform(0.3, 0.45)
-    main.key(t, contact)
+    t += rng.uniform(1.0, 1.4)  # one smooth reach over the table, decelerating into contact
+    main.key(t, contact, arc=float(rng.uniform(0.06, 0.12)))
     grasp_t = t
     t += rng.uniform(0.3, 0.6)  # the hand closes before the object moves
     main.key(t, contact)
@@ -322,14 +328,10 @@ def _script(rng, scenario, condition, instruction, person, hand, objects, target
         dest_centre = dest + target.centre - np.array([target.position[0], target.position[1], TABLE_Z])
         carry.key(grasp_t, start)
         carry.key(t, start)
-        mid = (start + dest_centre) / 2 + np.array([0, 0, 0.18])
-        t_mid = t + rng.uniform(0.6, 0.9)
-        carry.key(t_mid, mid)
+        lift = float(rng.uniform(0.12, 0.2))
         t += rng.uniform(1.3, 1.9)
-        carry.key(t, dest_centre)
-        offset = contact - start
-        main.key(t_mid, mid + offset)
-        main.key(t, dest_centre + offset)
+        carry.key(t, dest_centre, arc=lift)
+        main.key(t, dest_centre + contact - start, arc=lift)
     else:
         carry.key(grasp_t, np.zeros(3))
         carry.key(t, np.zeros(3))

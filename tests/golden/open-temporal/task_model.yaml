@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 999ca4add10c6853
+inputs_sha256: 5c7d974d479ba077
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -13,36 +13,36 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000005089666667
-    t: 5.089667
+    stamp_ns: 1760000005106333333
+    t: 5.106333
     location:
     - 8
     - -5
     - 5
     position:
-    - 1.2501
+    - 1.2479
     - -0.7407
     - 0.8173
   release:
-    stamp_ns: 1760000007629666667
-    t: 7.629667
+    stamp_ns: 1760000007546333333
+    t: 7.546333
     location:
     - 5
     - -2
     - 6
     position:
-    - 0.7712
-    - -0.2394
-    - 0.9762
+    - 0.7715
+    - -0.245
+    - 0.9778
   circle:
     centre:
-    - 0.6871
-    - -0.7917
-    - 0.8715
-    radius: 0.5649
+    - 0.6805
+    - -0.7977
+    - 0.8697
+    radius: 0.5722
     axis:
-    - -0.016
-    - -0.0122
-    - 0.9998
-    angle: 1.319
-    rms_m: 0.0059
+    - -0.0174
+    - -0.0156
+    - 0.9997
+    angle: 1.3156
+    rms_m: 0.0061
