@@ -304,6 +304,55 @@ def batch_cmd(
         raise typer.Exit(1)
 
 
+@app.command("eval")
+def eval_cmd(
+    data: Path = typer.Argument(..., help="A dataset folder: recordings with NAME.truth.json beside them."),
+    report: Path = typer.Option(Path("report"), "-o", "--out", help="report.json, fig7_errors.png and runs/ go here."),
+    model: Optional[Path] = typer.Option(None, "--model", help="A BSN baseline from foa eval-train (default: models/bsn.pt when it exists)."),
+    jobs: int = typer.Option(1, "--jobs", "-j", min=1),
+) -> None:
+    """The paper's comparison (section IV): verbal FoA against the no-FoA and BSN baselines."""
+    from rich.progress import Progress
+
+    from foa_cli.eval_runner import evaluate_dataset
+
+    if model is None and Path("models/bsn.pt").exists():
+        model = Path("models/bsn.pt")
+    with Progress(console=err, transient=True, disable=not err.is_terminal) as progress:
+        task = progress.add_task("evaluating", total=None)
+        rows, path = evaluate_dataset(cfg(), data, report, model, jobs, lambda n: progress.update(task, completed=n))
+    table = Table(title=f"foa eval: {data}")
+    cols = ("scenario", "condition", "method", "n", "fail", "grasp med|e|", "grasp p90", "grasp <=0.1", "grasp <=0.2",
+            "grasp med e", "release med|e|", "release p90", "release <=0.1", "release <=0.2", "release med e", "hand", "release pos m")
+    for col in cols:
+        table.add_column(col, justify="left" if col in cols[:3] else "right")
+
+    def f(v: object, pct: bool = False) -> str:
+        return "—" if v is None else f"{100 * v:.0f}%" if pct else f"{v:.3f}" if isinstance(v, float) else str(v)
+
+    for r in rows:
+        table.add_row(r["scenario"], r["condition"], r["method"], str(r["recordings"]), str(r["failures"]),
+                      *(f(r[f"{k}_{m}"], m.startswith("within")) for k in ("grasp", "release")
+                        for m in ("median_abs_s", "p90_abs_s", "within_0.1", "within_0.2", "median_signed_s")),
+                      f(r["hand_accuracy"], True), f(r["release_position_median_m"]))
+    out.print(table)
+    out.print(f"wrote {path} and {report / 'fig7_errors.png'}", highlight=False)
+
+
+@app.command("eval-train")
+def eval_train_cmd(
+    data: Path = typer.Argument(..., help="Training recordings (clean, another seed than the test set), with truth."),
+    model: Path = typer.Option(Path("models/bsn.pt"), "-o", "--out", help="Where the model goes."),
+    jobs: int = typer.Option(1, "--jobs", "-j", min=1),
+    epochs: int = typer.Option(300, "--epochs"),
+) -> None:
+    """Train the BSN-style baseline of foa eval."""
+    from foa_cli.eval_runner import train_dataset
+
+    n = train_dataset(cfg(), data, model, model.parent / "train-runs", jobs, epochs)
+    out.print(f"trained on {n} recordings: wrote {model}", highlight=False)
+
+
 @app.command("plot")
 def plot_cmd(
     folder: Path = typer.Argument(..., help="OUT/NAME/: a recording's artifacts."),
@@ -350,11 +399,12 @@ def synth_cmd(
     detections: bool = typer.Option(True, "--detections/--no-detections", help="Write /detections."),
     transcript: bool = typer.Option(True, "--transcript/--no-transcript", help="Write /transcript."),
     photos: bool = typer.Option(False, "--photos", help="Cups, apples and oranges from real photographs (for ssd-coco), camera nearer."),
+    duration: float = typer.Option(0.0, "--duration", help="Seconds; a longer recording goes on with idle gestures after the task."),
 ) -> None:
     """Write simulated demonstrations with their ground truth beside them."""
     from foa_cli.synth.record import SynthOptions, synthesize
 
-    opts = SynthOptions(width, height, rate, 15.0, colour.value, detections, transcript, photos)
+    opts = SynthOptions(width, height, rate, 15.0, colour.value, detections, transcript, photos, duration)
     if dataset is None:
         if output is None:
             raise UsageError("foa synth: give -o FILE.mcap, or --dataset DIR")

@@ -171,24 +171,26 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
     return out
 
 
-def _stillest(secs: Array, tips: Array, i: int, reach_s: float = 0.6) -> int:
-    """The sample near ``i`` (within ``reach_s``) where the hand moves least.
+def _stillest(secs: Array, tips: Array, i: int, near: tuple[int, int], reach_s: float = 1.5) -> int:
+    """The sample near ``i`` where the hand moves least, while it stays near the object.
 
     Eq. 1's closest approach can fall while the hand still travels (a carried
     object's centre passes the voxel's); the dwell it belongs to is the
-    stillest moment near it.
+    stillest moment of the same visit: within ``near`` (the run of samples
+    around ``i`` within the distance limit) and ``reach_s`` of ``i``.
     """
-    lo, hi = int(np.searchsorted(secs, secs[i] - reach_s)), int(np.searchsorted(secs, secs[i] + reach_s, side="right"))
+    lo = max(near[0], int(np.searchsorted(secs, secs[i] - reach_s)))
+    hi = min(near[1] + 1, int(np.searchsorted(secs, secs[i] + reach_s, side="right")))
     best, best_spread = i, np.inf
     for k in range(lo, hi):
-        near = tips[(secs >= secs[k] - 0.1) & (secs <= secs[k] + 0.1)]
-        spread = float(np.median(np.linalg.norm(near - np.median(near, axis=0), axis=1))) + 0.02 * abs(secs[k] - secs[i])
+        near = tips[(secs >= secs[k] - 0.15) & (secs <= secs[k] + 0.15)]
+        spread = float(np.median(np.linalg.norm(near - np.median(near, axis=0), axis=1))) + 0.002 * abs(secs[k] - secs[i])
         if spread < best_spread:
             best, best_spread = k, spread
     return best
 
 
-def _dwell(secs: Array, tips: Array, i: int, cfg: DetectConfig) -> tuple[float, float]:
+def _dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectConfig) -> tuple[float, float]:
     """The hand's dwell around sample ``i`` (seconds from the first sample).
 
     Contact is taken from the hand alone (it stays still while it closes on
@@ -196,7 +198,7 @@ def _dwell(secs: Array, tips: Array, i: int, cfg: DetectConfig) -> tuple[float, 
     the run of samples near the hand's position at ``i``, its ends refined by
     :func:`_onset`.
     """
-    i = _stillest(secs, tips, i)
+    i = _stillest(secs, tips, i, near)
     lo, hi = int(np.searchsorted(secs, secs[i] - 0.1)), int(np.searchsorted(secs, secs[i] + 0.1, side="right")) - 1
     for _ in range(2):  # the dwell's centre, then the dwell around it, twice
         centre = np.median(tips[lo:hi + 1], axis=0)
@@ -217,7 +219,8 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, n: int, stamps: ND
     i = int(np.argmin(d))  # Eq. 1
     if d[i] > limit:
         return None
-    start, end = _dwell((st - st[0]) / 1e9, pos, i, cfg)
+    visit = _contact(d, i, limit - d[i])  # the samples of this visit: within the distance limit
+    start, end = _dwell((st - st[0]) / 1e9, pos, i, visit, cfg)
     t = int(st[i])
     before, after = prob[frame_stamps < t], prob[frame_stamps > t]
     pb = float(before.mean()) if len(before) else float("nan")

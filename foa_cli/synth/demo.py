@@ -238,11 +238,15 @@ def _pick_place_scene(rng: np.random.Generator, spatial: bool, kinds: dict[str, 
         near_lo = np.array([max(0.72, base[0] - 0.3), base[1] - 0.3, TABLE_Z])
         near_hi = np.array([min(1.18, base[0] + 0.3), base[1] + 0.3, TABLE_Z])
         p = _place_free(rng, taken, near_lo, near_hi, 0.16, hides=target.position, camera_x=camera_x)
-        objects.append(SceneObject(2, klass, str(rng.choice(others)), shape, size,
-                                   p + (np.array([0, 0, size[0]]) if shape == "sphere" else 0)))
+        # Only a target whose colour can be said has a twin of its class: the instruction must single it out.
+        nameable = colour in COLOURS_BGR
+        twin = klass if nameable else str(rng.choice([k for k in kinds if k != klass]))
+        t_shape, t_size, t_colours, _ = kinds[twin]
+        objects.append(SceneObject(2, twin, str(rng.choice(others if nameable else t_colours)), t_shape, t_size,
+                                   p + (np.array([0, 0, t_size[0]]) if t_shape == "sphere" else 0)))
         taken.append(p)
         for ident in range(3, 3 + int(rng.integers(2, 4))):
-            k2 = str(rng.choice(list(kinds)))
+            k2 = str(rng.choice([k for k in kinds if nameable or k != klass]))
             s2, z2, c2, _ = kinds[k2]
             # Never the target's twin: the instruction must single the target out.
             c2 = tuple(c for c in c2 if (k2, c) != (klass, colour)) or tuple(c for c in COLOURS_BGR if c != colour)
@@ -262,8 +266,13 @@ def _instruction(rng: np.random.Generator, target: SceneObject, kinds: dict[str,
     return [first.format(colour + name), second]
 
 
-def build(scenario: str, condition: str, seed: int, photos: bool = False) -> Demo:
-    """The scripted demonstration for one scenario, condition and seed."""
+def build(scenario: str, condition: str, seed: int, photos: bool = False, duration: float = 0.0) -> Demo:
+    """The scripted demonstration for one scenario, condition and seed.
+
+    With ``duration`` longer than the script, the demonstrator goes on
+    gesturing near their body (never near the objects) until then, as in a
+    long recording where one manipulation is shown.
+    """
     kinds = PHOTO_KINDS if photos else KINDS
     camera_x = 0.45 if photos else 0.0  # where record.rig puts the head camera
     rng = np.random.default_rng([seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition)])
@@ -290,7 +299,26 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False) -> Dem
         person = np.array([1.6, handle[1] + (0.45 if hand == "left" else 0.2), 0.0])
         contact = handle
         instruction = [str(rng.choice(["Open the {}.", "Could you open the {}?", "Now I open the {}"])).format(spoken)]
-    return _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x)
+    demo = _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x)
+    if duration > demo.duration:
+        _idle(rng, demo, duration)
+    return demo
+
+
+def _idle(rng: np.random.Generator, demo: Demo, until: float) -> None:
+    """Gestures of both hands near the body from the end of the script to ``until`` seconds."""
+    t = demo.duration
+    while t < until - 1.0:
+        t += float(rng.uniform(1.0, 2.5))
+        for side in HANDS_:
+            wobble = rng.normal(0, 0.05, 3) + np.array([0.05, 0, float(rng.uniform(0.0, 0.25))])
+            demo.hands[side].key(min(t, until), _rest(demo.person, side) + wobble)
+    for side in HANDS_:
+        demo.hands[side].key(until, _rest(demo.person, side))
+    demo.duration = until
+
+
+HANDS_ = ("left", "right")
 
 
 def hash_condition(condition: str) -> int:

@@ -41,6 +41,7 @@ class SynthOptions:
     detections: bool = True
     transcript: bool = True
     photos: bool = False  # cups, apples and oranges from real photographs, camera nearer the table
+    duration: float = 0.0  # seconds; a longer recording goes on with idle gestures after the task
 
 
 def rig(width: int, height: int, near: bool = False) -> dict[str, Array]:
@@ -315,7 +316,7 @@ def truth(d: demo_mod.Demo, name: str, seed: int, opts: SynthOptions) -> dict[st
 
 def synthesize(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> dict[str, Any]:
     """Write one recording to ``out`` (atomically) and its truth beside it; returns the truth."""
-    d = demo_mod.build(scenario, condition, seed, opts.photos)
+    d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration)
     r = rig(opts.width, opts.height, near=opts.photos)
     streams = [_camera_stream(d, opts, r, seed), _skeleton_stream(d, opts, r, seed), _tf_stream(d, r)]
     if opts.transcript:

@@ -1,0 +1,156 @@
+"""`make bench`: foa's speed and memory, as ratios measured in one run on this machine.
+
+It synthesizes (once; kept in bench/data/) two recordings at the Azure Kinect's
+rates (colour and depth 1280x720 at 5 Hz, raw bgra8 and 16UC1; skeleton 15 Hz;
+/detections), of 1 and 5 minutes, and eight short ones for the batch figure.
+Not part of `make test` or CI: these machines are shared and noisy.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from collections.abc import Callable
+from typing import Any
+
+from mcap.stream_reader import StreamReader
+from rich.console import Console
+from rich.table import Table
+
+from foa_cli.config import load_config
+from foa_cli.measure import measure_recording
+from foa_cli.recording.reader import Recording
+from foa_cli.synth.record import SynthOptions, synthesize
+
+ROOT = Path(__file__).resolve().parent
+DATA = ROOT / "data"
+console = Console()
+
+
+def _make(name: str, seconds: float, **opts: Any) -> Path:
+    path = DATA / f"{name}.mcap"
+    if not path.exists():
+        DATA.mkdir(exist_ok=True)
+        console.print(f"synthesizing {path} ({seconds:.0f} s) ...")
+        synthesize("pick-place", "both", 7, path, SynthOptions(duration=seconds, **opts))
+    return path
+
+
+def _timed(fn: Callable[[], Any]) -> tuple[float, Any]:
+    t0 = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t0, out
+
+
+def _bare_stream(path: Path) -> int:
+    n = 0
+    with path.open("rb") as f:
+        for _ in StreamReader(f).records:
+            n += 1
+    return n
+
+
+def _foa_read(path: Path) -> int:
+    rec = Recording(path, load_config().recording)
+    return sum(1 for _ in rec.frames())
+
+
+def _run_rss(args: list[str]) -> tuple[float, int]:
+    """Wall time and peak RSS (bytes) of one `foa` process."""
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([sys.executable, "-m", "foa_cli", *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(proc.pid, 0)
+    elapsed = time.perf_counter() - t0
+    if status != 0:
+        raise SystemExit(f"foa {' '.join(args)} failed: {proc.stderr.read().decode() if proc.stderr else ''}")
+    return elapsed, usage.ru_maxrss * 1024
+
+
+def _stage_times(path: Path, out: Path, detector: str) -> dict[str, float]:
+    """Seconds per stage of foa run (parse excluded: it does not depend on the recording's length)."""
+    from foa_cli import pipeline
+    from foa_cli.nlp import load_backend
+    from foa_cli.parse import LanguageParser
+
+    cfg = load_config()
+    pipeline.parse_recording(lambda: LanguageParser(load_backend("spacy"), cfg.parse), "spacy", cfg, path, out, None, force=True)
+    times = {}
+    times["select"], _ = _timed(lambda: pipeline.select_recording(cfg, path, out, detector, force=True))
+    times["detect"], _ = _timed(lambda: pipeline.detect_recording(cfg, path, out, force=True))
+    times["encode"], _ = _timed(lambda: pipeline.encode_recording(cfg, path, out, force=True))
+    return times
+
+
+def main() -> None:
+    kinect = {"width": 1280, "height": 720, "rate_hz": 5.0, "skeleton_hz": 15.0, "colour_format": "raw"}
+    one = _make("kinect-1min", 60, **kinect)
+    five = _make("kinect-5min", 300, **kinect)
+    small = [_make(f"batch-{i}", 12, width=640, height=360, rate_hz=5.0) for i in range(8)]
+    results: dict[str, Any] = {"machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+                               f"Python {platform.python_version()}"}
+    rows = []
+    cfg = load_config()
+    with tempfile.TemporaryDirectory() as tmp:
+        tmpd = Path(tmp)
+        for label, path, seconds in (("1 min", one, 60.0), ("5 min", five, 300.0)):
+            bare, _ = _timed(lambda: _bare_stream(path))
+            read, n = _timed(lambda: _foa_read(path))
+            rec_t, _ = _timed(lambda: measure_recording(Recording(path, cfg.recording), cfg, "recorded"))
+            stages = _stage_times(path, tmpd / label.replace(" ", ""), "recorded")
+            pipeline = sum(stages.values())
+            wall, rss = _run_rss(["run", str(path), "-o", str(tmpd / f"run-{label[0]}"), "--force"])
+            results[label] = {"frames": n, "bare_stream_s": bare, "foa_read_s": read, "read_overhead": read / bare,
+                              "read_fps": n / read, "measure_recorded_fps": n / rec_t,
+                              **{f"{k}_fps": n / v for k, v in stages.items()}, "pipeline_s": pipeline,
+                              "speed_vs_real_time": seconds / pipeline, "run_wall_s": wall, "run_peak_rss_mb": rss / 2**20}
+            rows.append((label, results[label]))
+        # The built-in detector, on the 1-minute recording.
+        ssd = _stage_times(one, tmpd / "ssd", "ssd-coco")
+        results["1 min"]["ssd_select_fps"] = results["1 min"]["frames"] / ssd["select"]
+        results["1 min"]["speed_vs_real_time_ssd"] = 60.0 / sum(ssd.values())
+        # Batch: 8 recordings, JOBS=1 against JOBS=2.
+        folder = tmpd / "batch"
+        folder.mkdir()
+        for p in small:
+            shutil.copy(p, folder / p.name)
+        b1, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "b1"), "--jobs", "1", "--force"])
+        b2, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "b2"), "--jobs", "2", "--force"])
+        results["batch"] = {"jobs1_s": b1, "jobs2_s": b2, "speedup": b1 / b2}
+    results["memory_5min_vs_1min"] = results["5 min"]["run_peak_rss_mb"] / results["1 min"]["run_peak_rss_mb"]
+    _report(results)
+    (ROOT / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+
+
+def _report(r: dict[str, Any]) -> None:
+    table = Table(title=f"foa bench: {r['machine']}")
+    for col in ("figure", "1 min", "5 min", "aim"):
+        table.add_column(col, justify="right" if col != "figure" else "left")
+    a, b = r["1 min"], r["5 min"]
+
+    def row(name: str, key: str, fmt: str, aim: str = "") -> None:
+        table.add_row(name, format(a[key], fmt), format(b[key], fmt), aim)
+
+    row("read + decode colour and depth (frames/s)", "read_fps", ".1f")
+    row("read overhead vs bare mcap streaming (x)", "read_overhead", ".2f", "<= 1.5")
+    row("detect + measure, recorded (frames/s)", "measure_recorded_fps", ".1f")
+    row("select (frames/s)", "select_fps", ".1f")
+    row("detect (frames/s)", "detect_fps", ".1f")
+    row("encode (frames/s)", "encode_fps", ".1f")
+    row("speed vs real time, recorded detections (x)", "speed_vs_real_time", ".1f", ">= 10")
+    table.add_row("select with ssd-coco (frames/s)", f"{a['ssd_select_fps']:.1f}", "", "")
+    table.add_row("speed vs real time, ssd-coco (x)", f"{a['speed_vs_real_time_ssd']:.1f}", "", ">= 2")
+    row("foa run peak RSS (MB)", "run_peak_rss_mb", ".0f", "< 1024")
+    table.add_row("peak RSS, 5 min / 1 min (x)", "", f"{r['memory_5min_vs_1min']:.2f}", "<= 1.2")
+    table.add_row("batch of 8, JOBS=2 vs JOBS=1 (x)", f"{r['batch']['speedup']:.2f}", "", ">= 1.7")
+    console.print(table)
+
+
+if __name__ == "__main__":
+    main()

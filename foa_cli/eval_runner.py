@@ -1,0 +1,130 @@
+"""``foa eval`` and ``foa eval-train``: run the methods over a dataset, in parallel, and report."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from foa_cli import artifacts, bsn, pipeline
+from foa_cli.config import Config
+from foa_cli.errors import FoaError, UsageError
+from foa_cli.evaluate import Outcome, histogram_figure, no_foa, outcome, summarise, truth_of
+from foa_cli.recording.reader import Recording, find_recordings, recording_name
+
+_PARSER: dict[str, Any] = {}
+
+
+def _parser(cfg: Config) -> Any:
+    if "lp" not in _PARSER:
+        from foa_cli.nlp import load_backend
+        from foa_cli.parse import LanguageParser
+
+        _PARSER["lp"] = LanguageParser(load_backend("spacy"), cfg.parse)
+    return _PARSER["lp"]
+
+
+def _one(args: tuple[Config, Path, Path]) -> tuple[list[Outcome], Optional[dict[str, Any]]]:
+    """verbal-foa and no-foa on one recording, and the BSN features (computed here, in the worker)."""
+    cfg, rec_path, out = args
+    truth = truth_of(rec_path)
+    assert truth is not None
+    name = recording_name(rec_path)
+    results = []
+    try:
+        pipeline.parse_recording(lambda: _parser(cfg), "spacy", cfg, rec_path, out, None)
+        pipeline.select_recording(cfg, rec_path, out)
+        det = pipeline.detect_recording(cfg, rec_path, out)
+        results.append(outcome(name, truth, "verbal-foa", det["grasp"], det["release"]))
+    except FoaError as err:
+        results.append(outcome(name, truth, "verbal-foa", None, None, str(err)))
+    rec = Recording(rec_path, cfg.recording)
+    try:
+        table, _, _ = pipeline.measured_detections(rec, cfg, None, out, False)
+        skeleton = rec.skeleton()
+        g, r = no_foa(table.arrays(), skeleton, cfg)
+        results.append(outcome(name, truth, "no-foa", g, r))
+        feats = bsn.features(table.arrays(), skeleton, truth["target"]["class_id"], (cfg.recording.handtip_left, cfg.recording.handtip_right))
+        seq = {"stamps_ns": skeleton.stamps_ns, "x": feats}
+    except FoaError as err:
+        results.append(outcome(name, truth, "no-foa", None, None, str(err)))
+        seq = None
+    return results, seq
+
+
+def _recordings(data: Path, condition: Optional[str] = None) -> list[Path]:
+    recs = [r for r in find_recordings(data) if (t := truth_of(r)) is not None and condition in (None, t["condition"])]
+    if not recs:
+        raise UsageError(f"{data}: no recording with a NAME.truth.json beside it")
+    return recs
+
+
+def _map(fn: Callable[[Any], Any], items: list[Any], jobs: int, progress: Optional[Callable[[int], None]]) -> list[Any]:
+    out = []
+    if jobs <= 1:
+        for i, item in enumerate(items):
+            out.append(fn(item))
+            if progress:
+                progress(i + 1)
+        return out
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        for i, res in enumerate(pool.map(fn, items)):
+            out.append(res)
+            if progress:
+                progress(i + 1)
+    return out
+
+
+def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path], jobs: int = 1,
+                     progress: Optional[Callable[[int], None]] = None) -> tuple[list[dict[str, Any]], Path]:
+    """Every method on every recording with truth under ``data``; writes report.json and fig7_errors.png."""
+    recs = _recordings(data)
+    work = report / "runs"
+    done = _map(_one, [(cfg, r, work) for r in recs], jobs, progress)
+    outcomes = [o for results, _ in done for o in results]
+    net = bsn.load(model) if model is not None else None
+    for rec_path, (_, seq) in zip(recs, done):
+        truth = truth_of(rec_path)
+        if net is None or truth is None:
+            continue
+        if seq is None:
+            outcomes.append(outcome(recording_name(rec_path), truth, "bsn", None, None, "no features"))
+            continue
+        g, r = bsn.predict(net, bsn.Sequence(seq["stamps_ns"], seq["x"]))
+        outcomes.append(outcome(recording_name(rec_path), truth, "bsn", {"stamp_ns": g}, {"stamp_ns": r}))
+    rows = summarise(outcomes)
+    doc = {"schema": "foa.eval/v1", "data": str(data), "model": str(model) if model else None, "rows": rows,
+           "outcomes": [o.__dict__ for o in outcomes]}
+    artifacts.write_atomic(report / "report.json", (json.dumps(doc, indent=2) + "\n").encode())
+    figure = report / "fig7_errors.png"
+    artifacts.write_atomic(figure, histogram_figure(outcomes, figure))
+    return rows, report / "report.json"
+
+
+def _train_one(args: tuple[Config, Path, Path]) -> Optional[tuple[np.ndarray, np.ndarray, int, int]]:
+    cfg, rec_path, out = args
+    truth = truth_of(rec_path)
+    rec = Recording(rec_path, cfg.recording)
+    try:
+        table, _, _ = pipeline.measured_detections(rec, cfg, None, out, False)
+        skeleton = rec.skeleton()
+    except FoaError:
+        return None
+    assert truth is not None
+    x = bsn.features(table.arrays(), skeleton, truth["target"]["class_id"], (cfg.recording.handtip_left, cfg.recording.handtip_right))
+    st = skeleton.stamps_ns
+    return st, x, int(np.argmin(np.abs(st - truth["grasp"]["stamp_ns"]))), int(np.argmin(np.abs(st - truth["release"]["stamp_ns"])))
+
+
+def train_dataset(cfg: Config, data: Path, model: Path, work: Path, jobs: int = 1, epochs: int = 300,
+                  progress: Optional[Callable[[int], None]] = None, condition: Optional[str] = "clean") -> int:
+    """Train the BSN baseline on the recordings of ``condition`` (clean, as in the paper) under ``data``; the number used."""
+    recs = _recordings(data, condition)
+    got = [g for g in _map(_train_one, [(cfg, r, work) for r in recs], jobs, progress) if g is not None]
+    net = bsn.train([bsn.Sequence(st, x, s, e) for st, x, s, e in got], epochs=epochs)
+    bsn.save(net, model)
+    return len(got)

@@ -1,0 +1,136 @@
+"""``foa eval``: the paper's comparison (section IV, Fig. 7) on any dataset with truth sidecars.
+
+Methods, on the same recordings:
+- ``verbal-foa``: foa's pipeline;
+- ``no-foa``: the same grasp-release detector over every detected object,
+  with no target-name or attribute filter (what spatial noise does);
+- ``bsn``: a BSN-style temporal boundary network (bsn.py), trained on clean
+  recordings, given per-frame features and the target's class.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from foa_cli.config import Config
+from foa_cli.detect import Locations, candidates, choose
+from foa_cli.recording.types import Skeleton
+
+CONDITIONS = ("clean", "spatial", "temporal", "both")
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One method on one recording: signed errors (s), hand, release position error (m); None when not found."""
+
+    recording: str
+    scenario: str
+    condition: str
+    method: str
+    grasp_err: Optional[float]
+    release_err: Optional[float]
+    hand_ok: Optional[bool]
+    release_pos_err: Optional[float]
+    error: str = ""
+
+
+def truth_of(rec: Path) -> Optional[dict[str, Any]]:
+    """The NAME.truth.json beside a recording, or None."""
+    path = rec.with_name(rec.stem + ".truth.json")
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def outcome(rec: str, truth: dict[str, Any], method: str, grasp: Optional[dict[str, Any]], release: Optional[dict[str, Any]],
+            error: str = "") -> Outcome:
+    """Errors of a method's grasp and release against the truth."""
+    g = None if grasp is None else (grasp["stamp_ns"] - truth["grasp"]["stamp_ns"]) / 1e9
+    r = None if release is None else (release["stamp_ns"] - truth["release"]["stamp_ns"]) / 1e9
+    hand = None if grasp is None or "hand" not in grasp else grasp["hand"] == truth["hand"]
+    pos = None
+    target = truth.get("target", {})
+    if release is not None and release.get("position") is not None and "release_position" in target:
+        pos = float(np.linalg.norm(np.array(release["position"]) - np.array(target["release_position"])))
+    return Outcome(rec, truth["scenario"], truth["condition"], method, g, r, hand, pos, error)
+
+
+def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]:
+    """The grasp-release detector over every detected object with a 3D position (no FoA filter)."""
+    every = np.all(np.isfinite(arrays["xyz"]), axis=1)
+    keep = (every[arrays["occ_det"]]) & (arrays["occ_count"] >= cfg.detect.min_voxel_points)
+    index = np.full(len(every), -1, dtype=np.int64)
+    index[np.flatnonzero(every)] = np.arange(int(every.sum()))
+    if cfg.detect.location == "centroid":
+        loc = Locations(arrays["stamp_ns"][every], arrays["extent"][every], np.arange(int(every.sum())),
+                        arrays["voxel"][every] if "voxel" in arrays else np.floor(arrays["xyz"][every] / cfg.select.voxel_size_m).astype(np.int64),
+                        arrays["xyz"][every])
+    else:
+        loc = Locations(arrays["stamp_ns"][every], arrays["extent"][every], index[arrays["occ_det"][keep]],
+                        arrays["occ_voxel"][keep], arrays["occ_centroid"][keep])
+    tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
+    result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect))
+
+    def event(c: Any) -> Optional[dict[str, Any]]:
+        return None if c is None else {"stamp_ns": c.event_ns, "hand": c.hand, "position": list(c.position)}
+
+    return event(result.grasp), event(result.release)
+
+
+def summarise(outcomes: list[Outcome]) -> list[dict[str, Any]]:
+    """Per scenario, condition and method: the figures of the report."""
+    groups: dict[tuple[str, str, str], list[Outcome]] = {}
+    for o in outcomes:
+        groups.setdefault((o.scenario, o.condition, o.method), []).append(o)
+    rows = []
+    order = {c: i for i, c in enumerate(CONDITIONS)}
+    for (scenario, condition, method), items in sorted(groups.items(), key=lambda kv: (kv[0][0], order.get(kv[0][1], 9), kv[0][2])):
+        row: dict[str, Any] = {"scenario": scenario, "condition": condition, "method": method, "recordings": len(items),
+                               "failures": sum(1 for o in items if o.grasp_err is None or o.release_err is None)}
+        for key in ("grasp", "release"):
+            errs = [getattr(o, f"{key}_err") for o in items]
+            found = np.array([e for e in errs if e is not None])
+            row[f"{key}_median_abs_s"] = float(np.median(np.abs(found))) if len(found) else None
+            row[f"{key}_p90_abs_s"] = float(np.percentile(np.abs(found), 90)) if len(found) else None
+            row[f"{key}_median_signed_s"] = float(np.median(found)) if len(found) else None
+            for lim in (0.1, 0.2):
+                row[f"{key}_within_{lim}"] = sum(1 for e in errs if e is not None and abs(e) <= lim) / len(items)
+        hands = [o.hand_ok for o in items if o.hand_ok is not None]
+        row["hand_accuracy"] = sum(hands) / len(hands) if hands else None
+        pos = [o.release_pos_err for o in items if o.release_pos_err is not None]
+        row["release_position_median_m"] = float(np.median(pos)) if pos else None
+        rows.append(row)
+    return rows
+
+
+def histogram_figure(outcomes: list[Outcome], path: Path) -> bytes:
+    """Stacked histograms of the timing errors, like the paper's Fig. 7: a column per method, rows grasp and release."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    methods = sorted({o.method for o in outcomes}, key=lambda m: ("verbal-foa", "no-foa", "bsn").index(m) if m in ("verbal-foa", "no-foa", "bsn") else 9)
+    bins = np.linspace(-1.5, 1.5, 31)
+    fig, axes = plt.subplots(2, len(methods), figsize=(4 * len(methods), 6), sharex=True, squeeze=False)
+    for col, method in enumerate(methods):
+        for row, key in enumerate(("grasp", "release")):
+            ax = axes[row, col]
+            stacks = [np.clip([getattr(o, f"{key}_err") for o in outcomes if o.method == method and o.condition == c
+                               and getattr(o, f"{key}_err") is not None], -1.5, 1.5) for c in CONDITIONS]
+            ax.hist(stacks, bins=bins, stacked=True, label=list(CONDITIONS))
+            ax.axvline(0, color="black", lw=0.8)
+            ax.set_title(f"{method}: {key}")
+            if row == 1:
+                ax.set_xlabel("error (s)")
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100, metadata={"Software": None})
+    plt.close(fig)
+    return buf.getvalue()
