@@ -64,7 +64,7 @@ bench: setup
 EVAL_N ?= 24
 EVAL_DIR ?= eval-data
 eval: setup
-	$(FOA) synth --dataset $(EVAL_DIR)/train-s$(SEED) --count $(EVAL_N) --seed $$(( $(SEED) + 1000 )) --width 320 --height 180
-	$(FOA) synth --dataset $(EVAL_DIR)/test-s$(SEED) --count $(EVAL_N) --seed $(SEED) --width 320 --height 180
+	$(FOA) synth --dataset $(EVAL_DIR)/train-s$(SEED) --count $(EVAL_N) --seed $$(( $(SEED) + 1000 )) --width 320 --height 180 --jobs 2
+	$(FOA) synth --dataset $(EVAL_DIR)/test-s$(SEED) --count $(EVAL_N) --seed $(SEED) --width 320 --height 180 --jobs 2
 	$(FOA) eval-train $(EVAL_DIR)/train-s$(SEED) -o models/bsn-s$(SEED).pt --jobs 2
 	$(FOA) eval $(EVAL_DIR)/test-s$(SEED) -o report/s$(SEED) --model models/bsn-s$(SEED).pt --jobs 2

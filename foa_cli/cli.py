@@ -400,6 +400,7 @@ def synth_cmd(
     transcript: bool = typer.Option(True, "--transcript/--no-transcript", help="Write /transcript."),
     photos: bool = typer.Option(False, "--photos", help="Cups, apples and oranges from real photographs (for ssd-coco), camera nearer."),
     duration: float = typer.Option(0.0, "--duration", help="Seconds; a longer recording goes on with idle gestures after the task."),
+    jobs: int = typer.Option(1, "--jobs", "-j", min=1, help="Recordings synthesized in parallel (--dataset)."),
 ) -> None:
     """Write simulated demonstrations with their ground truth beside them."""
     from foa_cli.synth.record import SynthOptions, synthesize
@@ -415,17 +416,28 @@ def synth_cmd(
         out.print(f"wrote {output}: {truth['task']}, {truth['hand']} hand, grasp t={truth['grasp']['t']:.2f} s, "
                   f"release t={truth['release']['t']:.2f} s", highlight=False)
         return
+    from concurrent.futures import ProcessPoolExecutor
+
     from rich.progress import Progress
 
-    jobs = [(sc.value, co.value, i) for sc in Scenario for co in Condition for i in range(count)]
-    with Progress(console=err, transient=True) as progress:
-        task = progress.add_task("synthesizing", total=len(jobs))
-        for sc, co, i in jobs:
-            folder = dataset / f"{sc}-{co}"
+    work = []
+    for sc in Scenario:
+        for co in Condition:
+            folder = dataset / f"{sc.value}-{co.value}"
             _mkdir(folder)
-            synthesize(sc, co, seed * 100_003 + i, folder / f"{sc}-{co}-s{seed}-{i:03d}.mcap", opts)
+            work += [(sc.value, co.value, seed * 100_003 + i, folder / f"{sc.value}-{co.value}-s{seed}-{i:03d}.mcap", opts)
+                     for i in range(count)]
+    with Progress(console=err, transient=True, disable=not err.is_terminal) as progress, ProcessPoolExecutor(max_workers=jobs) as pool:
+        task = progress.add_task("synthesizing", total=len(work))
+        for _ in pool.map(_synth_one, work):
             progress.advance(task)
-    out.print(f"wrote {len(jobs)} recordings under {dataset}", highlight=False)
+    out.print(f"wrote {len(work)} recordings under {dataset}", highlight=False)
+
+
+def _synth_one(job: tuple) -> None:  # type: ignore[type-arg]
+    from foa_cli.synth.record import synthesize
+
+    synthesize(*job)
 
 
 def _mkdir(folder: Path) -> None:

@@ -15,11 +15,13 @@ Beyond the paper:
   fridge) is near the handle the hand holds, and a door that swings away
   empties the voxel it left. ``location: centroid`` is the paper's rule; then
   the distance threshold grows by the object's extent.
-- Several grasp candidates: the one with the strongest evidence
-  (p_before - p_after) wins, ties to the nearer hand. The release is chosen
-  with it: the same hand, contact ending after the grasp's begins; a release
-  before the grasp is never paired with it. Without such a pair, the best
-  grasp and the best release stand alone (and foa run refuses the task).
+- Several grasp candidates: candidates of one hand in touching voxels within
+  a second are one event; within it, the one where the hand came nearest
+  (among those with 60% of the best credibility) stands for it. The release
+  is chosen with the grasp: the same hand, its dwell beginning after the
+  grasp's ends (one dwell is never both); of such pairs, the best-evidenced
+  wins. Without a pair, the best grasp and the best release stand alone (and
+  foa run refuses the task).
 """
 
 from __future__ import annotations
@@ -171,7 +173,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
     return out
 
 
-def _stillest(secs: Array, tips: Array, i: int, near: tuple[int, int], reach_s: float = 1.5) -> int:
+def _stillest(secs: Array, tips: Array, i: int, near: tuple[int, int], reach_s: float = 1.0) -> int:
     """The sample near ``i`` where the hand moves least, while it stays near the object.
 
     Eq. 1's closest approach can fall while the hand still travels (a carried
@@ -268,7 +270,9 @@ def choose(cands: list[Candidate]) -> GraspRelease:
     """The grasp and release that the evidence supports best, consistently ordered (see module doc)."""
     grasps = [_best(g) for g in _clusters([c for c in cands if c.kind == "grasp"])]
     releases = [_best(g) for g in _clusters([c for c in cands if c.kind == "release"])]
-    pairs = [(g, r) for g in grasps for r in releases if r.hand == g.hand and r.contact_end_ns > g.contact_start_ns]
+    # The same hand, and the release's dwell begins after the grasp's ends: one dwell is never both.
+    pairs = [(g, r) for g in grasps for r in releases
+             if r.hand == g.hand and r.contact_start_ns >= g.contact_end_ns - 100_000_000 and r.contact_end_ns > g.contact_start_ns]
     if pairs:
         g, r = max(pairs, key=lambda p: (round(credibility(p[0]) + credibility(p[1]), 6), -p[0].distance_m - p[1].distance_m))
         return GraspRelease(g, r, cands)
