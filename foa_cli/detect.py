@@ -15,8 +15,8 @@ Beyond the paper:
   fridge) is near the handle the hand holds, and a door that swings away
   empties the voxel it left. ``location: centroid`` is the paper's rule; then
   the distance threshold grows by the object's extent.
-- Several grasp candidates: candidates of one hand in touching voxels within
-  a second are one event; within it, the one where the hand came nearest
+- Several grasp candidates: candidates of one hand that share a dwell are
+  one event; within it, the one where the hand came nearest
   (among those with 60% of the best credibility) stands for it. The release
   is chosen with the grasp: the same hand, its dwell beginning after the
   grasp's ends (one dwell is never both); of such pairs, the best-evidenced
@@ -243,12 +243,18 @@ def credibility(c: Candidate) -> float:
     return c.evidence * min(1.0, dwell_s / 0.3)
 
 
+def _same_dwell(a: Candidate, b: Candidate) -> bool:
+    """Two candidates of one hand whose dwells overlap by half the shorter: one event."""
+    overlap = min(a.contact_end_ns, b.contact_end_ns) - max(a.contact_start_ns, b.contact_start_ns)
+    shorter = min(a.contact_end_ns - a.contact_start_ns, b.contact_end_ns - b.contact_start_ns)
+    return a.hand == b.hand and overlap >= 0.5 * max(shorter, 1)
+
+
 def _clusters(cands: list[Candidate]) -> list[list[Candidate]]:
-    """Candidates of one hand in touching voxels within a second: one event of an object seen in several voxels."""
+    """Candidates that share a dwell: one event of an object seen in several voxels."""
     out: list[list[Candidate]] = []
-    for c in sorted(cands, key=lambda c: (c.hand, c.voxel, c.stamp_ns)):
-        joined = [g for g in out if g[0].hand == c.hand and any(
-            max(abs(a - b) for a, b in zip(m.voxel, c.voxel)) <= 1 and abs(m.stamp_ns - c.stamp_ns) <= 1_000_000_000 for m in g)]
+    for c in sorted(cands, key=lambda c: (c.hand, c.contact_start_ns, c.voxel)):
+        joined = [g for g in out if any(_same_dwell(m, c) for m in g)]
         for g in joined[1:]:
             joined[0].extend(g)
             out.remove(g)

@@ -13,8 +13,8 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000005106333333
-    t: 5.106333
+    stamp_ns: 1760000005096333333
+    t: 5.096333
     location:
     - 8
     - -5
