@@ -119,7 +119,8 @@ def _contact(d: Array, i: int, margin: float) -> tuple[int, int]:
 def _onset(t: Array, e: Array, guess: float, start: bool, span: float = 0.5) -> float:
     """Sub-sample time where the hand's approach meets its dwell (or the dwell its departure).
 
-    Fits e(t) = c + a * max(0, tc - t)^p (approach; mirrored for a departure)
+    Fits e(t)^2 = c^2 + (a * max(0, tc - t)^p)^2 (approach; mirrored for a
+    departure; c is the tracker's jitter, which adds in quadrature)
     over the samples within ``span`` s of the first guess: a flat dwell joined
     smoothly by a decelerating approach, p in {2, 3}, tc on a fine grid. The
     margin rule alone fires early on a decelerating approach and late on an
@@ -131,14 +132,16 @@ def _onset(t: Array, e: Array, guess: float, start: bool, span: float = 0.5) -> 
     if len(ts) < 5:
         return guess
     best, best_cost = guess, np.inf
+    e2 = es * es
     for tc in np.arange(guess - span / 2, guess + span / 2 + 1e-9, 0.01):
         for power in (2.0, 3.0):
-            x = np.maximum(0.0, (tc - ts) if start else (ts - tc)) ** power
+            # The tracker's jitter adds in quadrature: e^2 = c^2 + (a (tc - t)^p)^2, linear in (c^2, a^2).
+            x = np.maximum(0.0, (tc - ts) if start else (ts - tc)) ** (2 * power)
             a = np.column_stack([np.ones(len(ts)), x])
-            coef, *_ = np.linalg.lstsq(a, es, rcond=None)
-            if coef[1] < 0:
+            coef, *_ = np.linalg.lstsq(a, e2, rcond=None)
+            if coef[1] < 0 or coef[0] < 0:
                 continue
-            cost = float(((a @ coef - es) ** 2).sum())
+            cost = float(((a @ coef - e2) ** 2).sum())
             if cost < best_cost:
                 best, best_cost = float(tc), cost
     return best
