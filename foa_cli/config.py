@@ -11,6 +11,7 @@ import dataclasses
 import difflib
 import hashlib
 import json
+import sys
 import types
 import typing
 from dataclasses import dataclass, field
@@ -22,7 +23,8 @@ import yaml
 from foa_cli.errors import ConfigError
 
 DEFAULTS_PATH = Path(__file__).resolve().parent.parent / "configs" / "default.yaml"
-_PACKAGED_DEFAULTS = Path(__file__).resolve().parent / "default.yaml"
+# A non-editable install carries the defaults as data files (pyproject: share/foa).
+_PACKAGED_DEFAULTS = Path(sys.prefix) / "share" / "foa" / "default.yaml"
 
 
 @dataclass(frozen=True)
