@@ -65,15 +65,3 @@ class ArtifactError(FoaError):
     """An artifact is missing, of another schema version, or unwritable."""
 
     exit_code = 7
-
-
-EXIT_CODES = {
-    "FoaError": FoaError.exit_code,
-    "ConfigError": ConfigError.exit_code,
-    "UsageError": UsageError.exit_code,
-    "RecordingError": RecordingError.exit_code,
-    "ParserError": ParserError.exit_code,
-    "NoTargetError": NoTargetError.exit_code,
-    "DetectionError": DetectionError.exit_code,
-    "ArtifactError": ArtifactError.exit_code,
-}

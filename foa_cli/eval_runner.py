@@ -101,7 +101,7 @@ def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path
            "outcomes": [o.__dict__ for o in outcomes]}
     artifacts.write_atomic(report / "report.json", (json.dumps(doc, indent=2) + "\n").encode())
     figure = report / "fig7_errors.png"
-    artifacts.write_atomic(figure, histogram_figure(outcomes, figure))
+    artifacts.write_atomic(figure, histogram_figure(outcomes))
     return rows, report / "report.json"
 
 

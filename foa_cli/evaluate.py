@@ -106,7 +106,7 @@ def summarise(outcomes: list[Outcome]) -> list[dict[str, Any]]:
     return rows
 
 
-def histogram_figure(outcomes: list[Outcome], path: Path) -> bytes:
+def histogram_figure(outcomes: list[Outcome]) -> bytes:
     """Stacked histograms of the timing errors, like the paper's Fig. 7: a column per method, rows grasp and release."""
     import io
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import io
 import os
-from collections.abc import Iterable
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -141,17 +140,6 @@ def load_backend(name: str) -> Backend:
     if name == "auto":
         return StanzaBackend() if stanza_available() else SpacyBackend()
     raise ParserError(f"unknown parser {name!r}; use auto, stanza or spacy")
-
-
-def iter_batches(items: Iterable[str], size: int) -> Iterable[list[str]]:
-    batch: list[str] = []
-    for item in items:
-        batch.append(item)
-        if len(batch) == size:
-            yield batch
-            batch = []
-    if batch:
-        yield batch
 
 
 def describe(info: ParserInfo) -> dict[str, Any]:
