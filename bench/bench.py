@@ -16,8 +16,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from mcap.stream_reader import StreamReader
@@ -25,7 +25,6 @@ from rich.console import Console
 from rich.table import Table
 
 from foa_cli.config import load_config
-from foa_cli.measure import measure_recording
 from foa_cli.recording.reader import Recording
 from foa_cli.synth.record import SynthOptions, synthesize
 
@@ -96,18 +95,16 @@ def main() -> None:
     results: dict[str, Any] = {"machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                                f"Python {platform.python_version()}"}
     rows = []
-    cfg = load_config()
     with tempfile.TemporaryDirectory() as tmp:
         tmpd = Path(tmp)
         for label, path, seconds in (("1 min", one, 60.0), ("5 min", five, 300.0)):
             bare, _ = _timed(lambda: _bare_stream(path))
             read, n = _timed(lambda: _foa_read(path))
-            rec_t, _ = _timed(lambda: measure_recording(Recording(path, cfg.recording), cfg, "recorded"))
-            stages = _stage_times(path, tmpd / label.replace(" ", ""), "recorded")
+            stages = _stage_times(path, tmpd / label.replace(" ", ""), "recorded")  # select includes detect+measure
             pipeline = sum(stages.values())
             wall, rss = _run_rss(["run", str(path), "-o", str(tmpd / f"run-{label[0]}"), "--force"])
             results[label] = {"frames": n, "bare_stream_s": bare, "foa_read_s": read, "read_overhead": read / bare,
-                              "read_fps": n / read, "measure_recorded_fps": n / rec_t,
+                              "read_fps": n / read,
                               **{f"{k}_fps": n / v for k, v in stages.items()}, "pipeline_s": pipeline,
                               "speed_vs_real_time": seconds / pipeline, "run_wall_s": wall, "run_peak_rss_mb": rss / 2**20}
             rows.append((label, results[label]))
@@ -139,8 +136,7 @@ def _report(r: dict[str, Any]) -> None:
 
     row("read + decode colour and depth (frames/s)", "read_fps", ".1f")
     row("read overhead vs bare mcap streaming (x)", "read_overhead", ".2f", "<= 1.5")
-    row("detect + measure, recorded (frames/s)", "measure_recorded_fps", ".1f")
-    row("select (frames/s)", "select_fps", ".1f")
+    row("select: recorded detections, measured (frames/s)", "select_fps", ".1f")
     row("detect (frames/s)", "detect_fps", ".1f")
     row("encode (frames/s)", "encode_fps", ".1f")
     row("speed vs real time, recorded detections (x)", "speed_vs_real_time", ".1f", ">= 10")

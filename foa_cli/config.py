@@ -105,6 +105,7 @@ class DetectConfig:
     max_hand_distance_m: float
     existence_threshold: float
     window_fraction: float
+    window_max_s: float
     min_detections: int
     location: str
     min_voxel_points: int

@@ -86,6 +86,18 @@ class GraspRelease:
     candidates: list[Candidate]
 
 
+def existence_window(frame_stamps: NDArray[np.int64], cfg: DetectConfig) -> int:
+    """Frames in the smoothing window: 10% of the demonstration (paper Fig. 4), at most window_max_s.
+
+    The cap is beyond the paper: in a long recording where one manipulation
+    takes a few seconds, 10% of the whole would blur it away.
+    """
+    if len(frame_stamps) < 2:
+        return 1
+    rate = (len(frame_stamps) - 1) / max((int(frame_stamps[-1]) - int(frame_stamps[0])) / 1e9, 1e-9)
+    return max(1, int(round(min(cfg.window_fraction * len(frame_stamps), cfg.window_max_s * rate))))
+
+
 def smooth_existence(exists: Array, window: int) -> Array:
     """Moving average of a 0/1 series over ``window`` samples (centred, edges renormalised)."""
     if window <= 1:
@@ -153,7 +165,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
     out: list[Candidate] = []
     if len(loc.obs_det) == 0 or len(frame_stamps) == 0:
         return out
-    window = max(1, int(round(cfg.window_fraction * len(frame_stamps))))
+    window = existence_window(frame_stamps, cfg)
     frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
     voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
     for v, voxel in enumerate(voxels):

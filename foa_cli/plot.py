@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 
 from foa_cli import artifacts  # noqa: E402
 from foa_cli.config import Config  # noqa: E402
-from foa_cli.detect import smooth_existence  # noqa: E402
+from foa_cli.detect import existence_window, smooth_existence  # noqa: E402
 from foa_cli.geometry import apply, invert  # noqa: E402
 from foa_cli.recording.reader import Recording  # noqa: E402
 
@@ -56,7 +56,7 @@ def timing_figure(rec: Recording, cfg: Config, sel: dict[str, Any], det: dict[st
     """Fig. 4: hand-target distance and the target's existence probability at the grasp and release voxels."""
     skeleton = rec.skeleton()
     frames = sel["frame_stamp_ns"]
-    window = max(1, int(round(cfg.detect.window_fraction * len(frames))))
+    window = existence_window(frames, cfg.detect)
     fig, axes = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
     for col, key in enumerate(("grasp", "release")):
         event = det[key]
