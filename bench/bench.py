@@ -108,10 +108,13 @@ def main() -> None:
                               **{f"{k}_fps": n / v for k, v in stages.items()}, "pipeline_s": pipeline,
                               "speed_vs_real_time": seconds / pipeline, "run_wall_s": wall, "run_peak_rss_mb": rss / 2**20}
             rows.append((label, results[label]))
-        # The built-in detector, on the 1-minute recording.
-        ssd = _stage_times(one, tmpd / "ssd", "ssd-coco")
-        results["1 min"]["ssd_select_fps"] = results["1 min"]["frames"] / ssd["select"]
+            _save(results)
+        # The built-in detector: on a 1-minute scene of photographed objects it can recognise.
+        photo = _make("photo-1min", 60, width=960, height=540, rate_hz=5.0, photos=True, detections=False, colour_format="jpeg")
+        ssd = _stage_times(photo, tmpd / "ssd", "ssd-coco")
+        results["1 min"]["ssd_select_fps"] = 301 / ssd["select"]
         results["1 min"]["speed_vs_real_time_ssd"] = 60.0 / sum(ssd.values())
+        _save(results)
         # Batch: 8 recordings, JOBS=1 against JOBS=2.
         folder = tmpd / "batch"
         folder.mkdir()
@@ -121,7 +124,12 @@ def main() -> None:
         b2, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "b2"), "--jobs", "2", "--force"])
         results["batch"] = {"jobs1_s": b1, "jobs2_s": b2, "speedup": b1 / b2}
     results["memory_5min_vs_1min"] = results["5 min"]["run_peak_rss_mb"] / results["1 min"]["run_peak_rss_mb"]
+    _save(results)
     _report(results)
+
+
+def _save(results: dict[str, Any]) -> None:
+    """Results so far, so that a long run that fails later keeps what it measured."""
     (ROOT / "results.json").write_text(json.dumps(results, indent=2) + "\n")
 
 
@@ -140,7 +148,7 @@ def _report(r: dict[str, Any]) -> None:
     row("detect (frames/s)", "detect_fps", ".1f")
     row("encode (frames/s)", "encode_fps", ".1f")
     row("speed vs real time, recorded detections (x)", "speed_vs_real_time", ".1f", ">= 10")
-    table.add_row("select with ssd-coco (frames/s)", f"{a['ssd_select_fps']:.1f}", "", "")
+    table.add_row("select with ssd-coco, 960x540 photographs (frames/s)", f"{a['ssd_select_fps']:.1f}", "", "")
     table.add_row("speed vs real time, ssd-coco (x)", f"{a['speed_vs_real_time_ssd']:.1f}", "", ">= 2")
     row("foa run peak RSS (MB)", "run_peak_rss_mb", ".0f", "< 1024")
     table.add_row("peak RSS, 5 min / 1 min (x)", "", f"{r['memory_5min_vs_1min']:.2f}", "<= 1.2")

@@ -112,6 +112,7 @@ def _hands_px(rec: Recording, skeleton: Optional[Skeleton], frame: Frame, cam_T_
 
 def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Progress = None) -> DetectionTable:
     """Detect every object in every frame and measure colour and 3D (paper III-B-2)."""
+    rec.dropped.clear()  # counts of this pass only
     cam = rec.camera
     u, v = np.meshgrid(np.arange(cam.width, dtype=np.float64), np.arange(cam.height, dtype=np.float64))
     rx, ry = cam.pixel_rays(u, v)

@@ -111,6 +111,7 @@ class Recording:
         self.decoder = mcapio.Ros2Decoder()
         self.dropped: Counter[str] = Counter()
         self._skeleton: Optional[Skeleton] = None
+        self._small: Optional[dict[str, list[mcapio.RawMessage]]] = None
         self._check_encodings()
 
     # -- summary ---------------------------------------------------------------
@@ -187,8 +188,28 @@ class Recording:
         return self.roles[role].topic is not None
 
     # -- raw iteration ---------------------------------------------------------
+    _SMALL_ROLES = ("skeleton", "tf", "tf_static", "transcript", "detections", "camera_info")
+
     def raw_messages(self, topics: set[str]) -> Iterator[mcapio.RawMessage]:
-        """Undecoded messages of ``topics``, file after file."""
+        """Undecoded messages of ``topics``, file after file.
+
+        The small topics (skeleton, TF, transcript, detections, intrinsics) sit
+        in the same chunks as the images, so reading any of them decompresses
+        the whole file: they are read together, once, and kept.
+        """
+        if "roles" in self.__dict__:  # (not while the roles are being resolved)
+            small = {self.roles[r].topic for r in self._SMALL_ROLES if self.roles[r].topic}
+            if topics and topics <= small:
+                if self._small is None:
+                    cache: dict[str, list[mcapio.RawMessage]] = {t: [] for t in small}
+                    for f in self.files:
+                        for raw in mcapio.iter_messages(f, small, self.salvage):
+                            cache[raw.topic].append(raw)
+                    self._small = cache
+                merged = [m for t in sorted(topics) for m in self._small[t]]
+                merged.sort(key=lambda m: m.log_time_ns)
+                yield from merged
+                return
         for f in self.files:
             yield from mcapio.iter_messages(f, topics, self.salvage)
 

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 5c7d974d479ba077
+inputs_sha256: b927a02b9af1552f
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

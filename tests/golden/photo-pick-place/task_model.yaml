@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 9894a3350f1ed9a1
+inputs_sha256: 9ea97206b42c7ed5
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world

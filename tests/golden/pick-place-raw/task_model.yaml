@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 3851267ae94f13ac
+inputs_sha256: b89cfd44d775a34f
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
