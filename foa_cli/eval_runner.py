@@ -14,7 +14,7 @@ from foa_cli import artifacts, bsn, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import FoaError, UsageError
 from foa_cli.evaluate import Outcome, histogram_figure, no_foa, outcome, summarise, truth_of
-from foa_cli.recording.reader import Recording, find_recordings, recording_name
+from foa_cli.recording.reader import find_recordings, recording_name
 
 _PARSER: dict[str, Any] = {}
 
@@ -42,7 +42,7 @@ def _one(args: tuple[Config, Path, Path]) -> tuple[list[Outcome], Optional[dict[
         results.append(outcome(name, truth, "verbal-foa", det["grasp"], det["release"]))
     except FoaError as err:
         results.append(outcome(name, truth, "verbal-foa", None, None, str(err)))
-    rec = Recording(rec_path, cfg.recording)
+    rec = pipeline.shared_recording(rec_path, cfg)  # what detect read, not read again
     try:
         table, _, _ = pipeline.measured_detections(rec, cfg, None, out, False)
         skeleton = rec.skeleton()
@@ -108,7 +108,7 @@ def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path
 def _train_one(args: tuple[Config, Path, Path]) -> Optional[tuple[np.ndarray, np.ndarray, int, int]]:
     cfg, rec_path, out = args
     truth = truth_of(rec_path)
-    rec = Recording(rec_path, cfg.recording)
+    rec = pipeline.shared_recording(rec_path, cfg)  # what detect read, not read again
     try:
         table, _, _ = pipeline.measured_detections(rec, cfg, None, out, False)
         skeleton = rec.skeleton()

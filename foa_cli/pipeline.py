@@ -59,7 +59,7 @@ def parse_recording(make_parser: Callable[[], LanguageParser], backend: str, cfg
 
     Returns the path, the document, and whether it was rerun (False: cached).
     """
-    rec = _open(recording, cfg)
+    rec = shared_recording(recording, cfg)
     source = "--text"
     if text is None:
         text, source = rec.transcript(), "transcript"
@@ -97,7 +97,7 @@ SOURCE_JSON = "source.json"
 _OPEN: dict[tuple[str, Any], Recording] = {}
 
 
-def _open(recording: Path, cfg: Config) -> Recording:
+def shared_recording(recording: Path, cfg: Config) -> Recording:
     """One Recording per path and recording config in this process: stages share what it has read."""
     key = (str(Path(recording).resolve()), cfg.recording)
     rec = _OPEN.get(key)
@@ -153,7 +153,7 @@ def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], ou
 def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional[str] = None, force: bool = False,
                      progress: Progress = None) -> dict[str, Any]:
     """select.npz and select.json: the target-object-location FoA (paper III-B-2)."""
-    rec = _open(recording, cfg)
+    rec = shared_recording(recording, cfg)
     parse_doc = artifacts.read_json(artifacts.stage_dir(out, rec.name) / artifacts.PARSE_JSON, "foa.parse/v1")
     target = _target_of(rec, parse_doc)
     _note_source(rec, out)
@@ -250,7 +250,7 @@ def _candidate_doc(rec: Recording, c: Candidate, klass: str) -> dict[str, Any]:
 
 def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = False) -> dict[str, Any]:
     """detect.json: the grasp-release FoA (paper III-B-3). Raises DetectionError without both."""
-    rec = _open(recording, cfg)
+    rec = shared_recording(recording, cfg)
     folder = artifacts.stage_dir(out, rec.name)
     sel_doc = artifacts.read_json(folder / artifacts.SELECT_JSON, "foa.select/v1")
     key = artifacts.digest("detect", sel_doc.get("inputs_sha256"), dataclasses.asdict(cfg.detect),
@@ -300,7 +300,7 @@ def _require_events(recording: Path, doc: dict[str, Any], cfg: Config) -> None:
 # -- encode ----------------------------------------------------------------------------------------
 def encode_recording(cfg: Config, recording: Path, out: Path, force: bool = False) -> dict[str, Any]:
     """task_model.yaml: the task templates filled from the verbal FoA (paper III-C)."""
-    rec = _open(recording, cfg)
+    rec = shared_recording(recording, cfg)
     folder = artifacts.stage_dir(out, rec.name)
     parse_doc = artifacts.read_json(folder / artifacts.PARSE_JSON, "foa.parse/v1")
     det = artifacts.read_json(folder / artifacts.DETECT_JSON, "foa.detect/v1")

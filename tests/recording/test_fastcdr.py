@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -50,5 +52,5 @@ def test_fast_decoder_matches_mcap_ros2(markers: list, kind: str) -> None:  # ty
 def test_truncated_data_raises() -> None:
     encode, _ = _codec(HUMBLE)
     data = encode({"markers": [_marker(1, 16, np.zeros(3))] * 3})
-    with pytest.raises((ValueError, Exception)):
+    with pytest.raises((ValueError, struct.error)):
         fastcdr.decode_markers(data[: len(data) // 2], "humble")
