@@ -124,6 +124,7 @@ detect:
   location: points             # (str) points: voxels occupied by the target's points; centroid: the voxel of each detection's mean (the paper)
   min_voxel_points: 8          # (int) points of one detection that make a voxel occupied (location: points)
   contact_margin_m: 0.03       # (float) contact lasts while the hand stays within this of its closest approach
+  onset: min-jerk              # (str) min-jerk: contact begins where a minimum-jerk fit of the approach ends (and ends where the departure's begins); margin: the ends of the contact run
   smooth_samples: 3            # (int) median filter over hand-object distance samples
 
 encode:

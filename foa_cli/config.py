@@ -110,6 +110,7 @@ class DetectConfig:
     location: str
     min_voxel_points: int
     contact_margin_m: float
+    onset: str
     smooth_samples: int
 
 
@@ -244,6 +245,7 @@ def _check_ranges(cfg: Config) -> None:
         raise ConfigError(f"config key parse.backend: expected auto, stanza or spacy, got {cfg.parse.backend!r}")
     choices = {"select.detector": (cfg.select.detector, ("auto", "recorded", "ssd-coco", "onnx")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
+               "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),
                "select.onnx.layout": (cfg.select.onnx.layout, ("yolov8", "yolov5"))}
     for key, (value, allowed) in choices.items():
         if value not in allowed:

@@ -7,9 +7,9 @@ that moment is a grasp, a release, or unrelated.
 
 Beyond the paper:
 - Eq. 1's argmin falls anywhere in the dwell while the hand holds a still
-  object. The grasp is taken where contact begins: the start of the run of
-  samples around T_i in which the hand stays within ``contact_margin_m`` of its
-  closest approach; the release where that run ends.
+  object. The grasp is taken where contact begins: where the hand's reach
+  into its dwell near T_i ends, by a minimum-jerk fit of the deceleration;
+  the release where the departure from its dwell begins.
 - ``location: points`` (the default) places the target by the voxels its depth
   points occupy, not only by the voxel of their mean, so a large object (a
   fridge) is near the handle the hand holds, and a door that swings away
@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from foa_cli.config import DetectConfig
-from foa_cli.geometry import Array
+from foa_cli.geometry import Array, min_jerk
 
 HANDS = ("left", "right")
 
@@ -128,35 +128,66 @@ def _contact(d: Array, i: int, margin: float) -> tuple[int, int]:
     return lo, hi
 
 
-def _onset(t: Array, e: Array, guess: float, start: bool, span: float = 0.5) -> float:
-    """Sub-sample time where the hand's approach meets its dwell (or the dwell its departure).
+_SPEED_TOL = 0.05  # m/s: speed jitter tolerated while walking back to the approach's peak speed
 
-    Fits e(t)^2 = c^2 + (a * max(0, tc - t)^p)^2 (approach; mirrored for a
-    departure; c is the tracker's jitter, which adds in quadrature)
-    over the samples within ``span`` s of the first guess: a flat dwell joined
-    smoothly by a decelerating approach, p in {2, 3}, tc on a fine grid. The
-    margin rule alone fires early on a decelerating approach and late on an
-    accelerating departure; the fitted joint does not.
+
+def _reach_end(t: Array, e: Array, lo: int, hi: int, start: bool, max_reach_s: float = 2.0) -> float:
+    """When the hand's reach into the dwell [lo, hi] ends (or, mirrored, its departure begins).
+
+    ``e`` is the hand's distance from its position in the dwell. The fit
+    takes the deceleration, from the approach's peak speed to the end of the
+    dwell, as the second half of one minimum-jerk movement, the classical
+    model of human reaching (Flash and Hogan, 1985):
+    e(t)^2 = c^2 + (D (1 - m(1 + (t - tc)/T)))^2, with m the minimum-jerk
+    profile, c the tracker's jitter, D and c^2 solved linearly for each
+    (tc, T) on a grid. An abrupt profile, constant speed (x = u) or constant
+    deceleration (x = u^2), is taken instead when it fits with less than
+    half the residual. The approach's last 0.1-0.2 s move less than the
+    tracker's jitter, so any rule on the tail alone fires early; the shape of
+    the whole deceleration says when it ends.
     """
-    # Only the last centimetres of the approach follow a power law; farther out it is a reach.
-    sel = (t >= guess - span) & (t <= guess + span) & (e <= 0.05)
-    ts, es = t[sel], e[sel]
-    if len(ts) < 5:
-        return guess
-    best, best_cost = guess, np.inf
-    e2 = es * es
-    for tc in np.arange(guess - span / 2, guess + span / 2 + 1e-9, 0.01):
-        for power in (2.0, 3.0):
-            # The tracker's jitter adds in quadrature: e^2 = c^2 + (a (tc - t)^p)^2, linear in (c^2, a^2).
-            x = np.maximum(0.0, (tc - ts) if start else (ts - tc)) ** (2 * power)
-            a = np.column_stack([np.ones(len(ts)), x])
-            coef, *_ = np.linalg.lstsq(a, e2, rcond=None)
-            if coef[1] < 0 or coef[0] < 0:
-                continue
-            cost = float(((a @ coef - e2) ** 2).sum())
-            if cost < best_cost:
-                best, best_cost = float(tc), cost
-    return best
+    if not start:
+        t, e = -t[::-1], e[::-1]
+        lo, hi = len(t) - 1 - hi, len(t) - 1 - lo
+    guess = float(t[lo])
+    # The deceleration: back from the dwell to the approach's peak speed (one min-jerk segment's second half).
+    speed = -np.gradient(e, t)
+    a = lo
+    while a > 0 and t[a - 1] >= guess - max_reach_s and speed[a - 1] >= speed[a] - _SPEED_TOL:
+        a -= 1
+    ts, es = t[a:hi + 1], e[a:hi + 1]
+    if len(ts) < 5 or a == lo:
+        return guess if start else -guess
+    tcs = np.arange(guess - 0.4, guess + 0.4 + 1e-9, 0.01)
+    durs = np.arange(0.4, 2.01, 0.1)
+    # x[profile, T, tc, n]: the remaining fraction of the reach at each sample
+    u = np.clip((tcs[None, :, None] - ts[None, None, :]) / durs[:, None, None], 0.0, 1.0)
+    x = np.stack([1.0 - min_jerk(1.0 - u), u, u * u])
+    x2 = x * x
+    y = es * es
+    n = len(ts)
+    sx, sxx = x2.sum(-1), (x2 * x2).sum(-1)
+    sy, sxy = y.sum(), (x2 * y).sum(-1)
+    det = n * sxx - sx * sx
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c2 = (sxx * sy - sx * sxy) / det
+        d2 = (n * sxy - sx * sy) / det
+        d2_0 = sxy / sxx
+    neg = c2 < 0
+    c2 = np.where(neg, 0.0, c2)
+    d2 = np.where(neg, d2_0, d2)
+    pred = c2[..., None] + d2[..., None] * x2
+    # Judged on e itself, not e^2, so the last centimetres weigh as much as the fast middle of the reach.
+    cost = ((np.sqrt(np.maximum(pred, 0.0)) - es) ** 2).sum(-1)
+    cost = np.where(np.isfinite(cost) & (d2 > 0), cost, np.inf)
+    # Minimum jerk unless an abrupt profile (constant speed or deceleration) fits clearly better.
+    best = cost.reshape(len(cost), -1).min(axis=1)
+    profile = 1 + int(np.argmin(best[1:])) if best[1:].min() < 0.5 * best[0] else 0
+    if not np.isfinite(best[profile]):
+        return guess if start else -guess
+    k = np.unravel_index(int(np.argmin(cost[profile])), cost[profile].shape)
+    tc = float(tcs[k[-1]])
+    return tc if start else -tc
 
 
 def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDArray[np.int64],
@@ -213,7 +244,7 @@ def _dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectC
     Contact is taken from the hand alone (it stays still while it closes on
     or lets go of an object), so the object's size and shape do not bias it:
     the run of samples near the hand's position at ``i``, its ends refined by
-    :func:`_onset`.
+    :func:`_reach_end` (``onset: min-jerk``).
     """
     i = _stillest(secs, tips, i, near)
     lo, hi = int(np.searchsorted(secs, secs[i] - 0.1)), int(np.searchsorted(secs, secs[i] + 0.1, side="right")) - 1
@@ -221,8 +252,11 @@ def _dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectC
         centre = np.median(tips[lo:hi + 1], axis=0)
         e = _median_filter(np.linalg.norm(tips - centre, axis=1), cfg.smooth_samples)
         lo, hi = _contact(e, i, max(cfg.contact_margin_m - e[i], 0.0))
-    start = _onset(secs, e, float(secs[lo]), start=True)
-    end = _onset(secs, e, float(secs[hi]), start=False)
+    if cfg.onset == "margin":
+        start, end = float(secs[lo]), float(secs[hi])
+    else:
+        start = _reach_end(secs, e, lo, hi, start=True)
+        end = _reach_end(secs, e, lo, hi, start=False)
     return min(start, float(secs[i])), max(end, float(secs[i]))
 
 
@@ -280,11 +314,14 @@ def _clusters(cands: list[Candidate]) -> list[list[Candidate]]:
     return out
 
 
-def _best(group: list[Candidate]) -> Candidate:
-    """The member where the hand came nearest, among the well-evidenced ones: the contact itself."""
+def _best(group: list[Candidate]) -> tuple[Candidate, float]:
+    """The member where the hand came nearest, among the well-evidenced ones (the contact itself), and the event's credibility.
+
+    The event is as credible as its best-evidenced member, whichever member stands for it.
+    """
     top = max(credibility(c) for c in group)
     strong = [c for c in group if credibility(c) >= 0.6 * top]
-    return min(strong, key=lambda c: (round(c.distance_m, 4), -round(credibility(c), 6), c.stamp_ns))
+    return min(strong, key=lambda c: (round(c.distance_m, 4), -round(credibility(c), 6), c.stamp_ns)), top
 
 
 def choose(cands: list[Candidate]) -> GraspRelease:
@@ -293,9 +330,10 @@ def choose(cands: list[Candidate]) -> GraspRelease:
     releases = [_best(g) for g in _clusters([c for c in cands if c.kind == "release"])]
     # The same hand, and the release's dwell begins after the grasp's ends: one dwell is never both.
     pairs = [(g, r) for g in grasps for r in releases
-             if r.hand == g.hand and r.contact_start_ns >= g.contact_end_ns - 100_000_000 and r.contact_end_ns > g.contact_start_ns]
+             if r[0].hand == g[0].hand and r[0].contact_start_ns >= g[0].contact_end_ns - 100_000_000
+             and r[0].contact_end_ns > g[0].contact_start_ns]
     if pairs:
-        g, r = max(pairs, key=lambda p: (round(credibility(p[0]) + credibility(p[1]), 6), -p[0].distance_m - p[1].distance_m))
-        return GraspRelease(g, r, cands)
-    best = lambda group: max(group, key=lambda c: (round(credibility(c), 6), -c.distance_m)) if group else None  # noqa: E731
+        g, r = max(pairs, key=lambda p: (round(p[0][1] + p[1][1], 6), -p[0][0].distance_m - p[1][0].distance_m))
+        return GraspRelease(g[0], r[0], cands)
+    best = lambda group: max(group, key=lambda c: (round(c[1], 6), -c[0].distance_m))[0] if group else None  # noqa: E731
     return GraspRelease(best(grasps), best(releases), cands)

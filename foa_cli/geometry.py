@@ -1,4 +1,4 @@
-"""Rigid transforms: 4x4 float64 matrices, quaternions as (x, y, z, w)."""
+"""Rigid transforms (4x4 float64 matrices, quaternions as (x, y, z, w)) and the minimum-jerk profile."""
 
 from __future__ import annotations
 
@@ -82,3 +82,9 @@ def rotation_about(axis: Array, angle: float) -> Array:
     k = k / np.linalg.norm(k)
     kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + np.sin(angle) * kx + (1 - np.cos(angle)) * (kx @ kx)
+
+
+def min_jerk(s: Array) -> Array:
+    """The minimum-jerk position profile (Flash and Hogan, 1985): 0 at s <= 0, 1 at s >= 1."""
+    s = np.clip(s, 0.0, 1.0)
+    return s ** 3 * (10 - 15 * s + 6 * s * s)

@@ -12,7 +12,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from foa_cli.geometry import Array, rotation_about
+from foa_cli.geometry import Array, min_jerk, rotation_about
 
 COLOURS_BGR: dict[str, tuple[int, int, int]] = {
     "red": (40, 40, 200), "yellow": (30, 210, 225), "green": (50, 170, 40),
@@ -41,11 +41,6 @@ APPLIANCES = {  # class -> (half extents x, y, z; standing on; spoken name)
 }
 SHIRTS = ((90, 60, 50), (60, 60, 60), (40, 90, 120), (110, 110, 100))
 SKIN = (120, 150, 195)
-
-
-def min_jerk(s: Array) -> Array:
-    s = np.clip(s, 0.0, 1.0)
-    return s ** 3 * (10 - 15 * s + 6 * s * s)
 
 
 @dataclass

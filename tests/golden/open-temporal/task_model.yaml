@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: b927a02b9af1552f
+inputs_sha256: 36ab853adbc1653a
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -13,8 +13,8 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000005186333333
-    t: 5.186333
+    stamp_ns: 1760000005126333333
+    t: 5.126333
     location:
     - 8
     - -5
@@ -24,8 +24,8 @@ tasks:
     - -0.7407
     - 0.8173
   release:
-    stamp_ns: 1760000007546333333
-    t: 7.546333
+    stamp_ns: 1760000007566333333
+    t: 7.566333
     location:
     - 5
     - -2
@@ -36,13 +36,13 @@ tasks:
     - 0.9778
   circle:
     centre:
-    - 0.6818
-    - -0.7958
-    - 0.8705
-    radius: 0.5702
+    - 0.6805
+    - -0.7977
+    - 0.8697
+    radius: 0.5722
     axis:
-    - -0.0166
-    - -0.0143
-    - 0.9998
-    angle: 1.324
-    rms_m: 0.006
+    - -0.0174
+    - -0.0156
+    - 0.9997
+    angle: 1.3156
+    rms_m: 0.0061

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 9ea97206b42c7ed5
+inputs_sha256: d6256c171755b1c7
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -14,8 +14,8 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000002323000000
-    t: 2.323
+    stamp_ns: 1760000002353000000
+    t: 2.353
     location:
     - 7
     - -1
@@ -25,8 +25,8 @@ tasks:
     - -0.0981
     - 0.8443
   release:
-    stamp_ns: 1760000004886333333
-    t: 4.886333
+    stamp_ns: 1760000004836333333
+    t: 4.836333
     location:
     - 5
     - 2
@@ -36,9 +36,9 @@ tasks:
     - 0.4164
     - 0.8244
   waypoints:
-  - - 1.0908
-    - -0.1018
-    - 0.8023
+  - - 1.0905
+    - -0.0998
+    - 0.7992
   - - 1.078
     - -0.0571
     - 0.827
@@ -69,6 +69,6 @@ tasks:
   - - 0.8347
     - 0.4431
     - 0.8044
-  - - 0.8335
-    - 0.4419
-    - 0.8079
+  - - 0.8289
+    - 0.4468
+    - 0.8074

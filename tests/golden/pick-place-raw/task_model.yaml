@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: b89cfd44d775a34f
+inputs_sha256: 7de7d3f7f3f745d0
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
@@ -14,8 +14,8 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000001949666667
-    t: 1.949667
+    stamp_ns: 1760000001999666667
+    t: 1.999667
     location:
     - 6
     - -2
@@ -25,8 +25,8 @@ tasks:
     - -0.1772
     - 0.8067
   release:
-    stamp_ns: 1760000004796333333
-    t: 4.796333
+    stamp_ns: 1760000004806333333
+    t: 4.806333
     location:
     - 5
     - 2

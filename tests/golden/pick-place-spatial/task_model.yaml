@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: edca2d6b91e4fd4a
+inputs_sha256: f4390c9d68423c83
 recording: pick-place-spatial
 instruction: Okay, so I take the red apple and put it on the other side.
 frame: world
@@ -15,8 +15,8 @@ tasks:
       color: red
   hand: left
   grasp:
-    stamp_ns: 1760000002306333333
-    t: 2.306333
+    stamp_ns: 1760000002356333333
+    t: 2.356333
     location:
     - 5
     - 1
@@ -26,8 +26,8 @@ tasks:
     - 0.1781
     - 0.8079
   release:
-    stamp_ns: 1760000005133000000
-    t: 5.133
+    stamp_ns: 1760000005113000000
+    t: 5.113
     location:
     - 6
     - 2
@@ -37,9 +37,9 @@ tasks:
     - 0.4252
     - 0.8134
   waypoints:
-  - - 0.8836
-    - 0.1822
-    - 0.7864
+  - - 0.8919
+    - 0.186
+    - 0.7895
   - - 0.899
     - 0.2035
     - 0.8417
