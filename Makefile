@@ -59,12 +59,13 @@ bench-parse: setup
 bench: setup
 	$(BIN)/python bench/bench.py
 
-# The paper's comparison (issue: foa eval): train and test sets of 24 recordings per scenario and condition,
-# the BSN baseline trained on the clean training recordings, and the report. SEED=n for another seed.
+# The paper's comparison (issue: foa eval): a test set of 24 recordings per scenario and condition, a training
+# set of 24 clean ones per scenario (another seed) for the BSN baseline, and the report. SEED=n for another seed.
+# Recordings already written with the same seed and options are kept.
 EVAL_N ?= 24
 EVAL_DIR ?= eval-data
 eval: setup
-	$(FOA) synth --dataset $(EVAL_DIR)/train-s$(SEED) --count $(EVAL_N) --seed $$(( $(SEED) + 1000 )) --width 320 --height 180 --jobs 2
-	$(FOA) synth --dataset $(EVAL_DIR)/test-s$(SEED) --count $(EVAL_N) --seed $(SEED) --width 320 --height 180 --jobs 2
+	$(FOA) synth --dataset $(EVAL_DIR)/train-s$(SEED) --only clean --count $(EVAL_N) --seed $$(( $(SEED) + 1000 )) --width 320 --height 180 --jobs 2 --keep
+	$(FOA) synth --dataset $(EVAL_DIR)/test-s$(SEED) --count $(EVAL_N) --seed $(SEED) --width 320 --height 180 --jobs 2 --keep
 	$(FOA) eval-train $(EVAL_DIR)/train-s$(SEED) -o models/bsn-s$(SEED).pt --jobs 2
 	$(FOA) eval $(EVAL_DIR)/test-s$(SEED) -o report/s$(SEED) --model models/bsn-s$(SEED).pt --jobs 2

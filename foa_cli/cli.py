@@ -401,6 +401,8 @@ def synth_cmd(
     photos: bool = typer.Option(False, "--photos", help="Cups, apples and oranges from real photographs (for ssd-coco), camera nearer."),
     duration: float = typer.Option(0.0, "--duration", help="Seconds; a longer recording goes on with idle gestures after the task."),
     jobs: int = typer.Option(1, "--jobs", "-j", min=1, help="Recordings synthesized in parallel (--dataset)."),
+    conditions: Optional[list[Condition]] = typer.Option(None, "--only", help="Only this condition (--dataset; repeatable)."),
+    keep: bool = typer.Option(False, "--keep", help="Keep recordings already written with the same seed and options (--dataset)."),
 ) -> None:
     """Write simulated demonstrations with their ground truth beside them."""
     from foa_cli.synth.record import SynthOptions, synthesize
@@ -420,18 +422,24 @@ def synth_cmd(
 
     from rich.progress import Progress
 
-    work = []
+    from foa_cli.synth.record import already_written
+
+    work, kept = [], 0
     for sc in Scenario:
-        for co in Condition:
+        for co in conditions or list(Condition):
             folder = dataset / f"{sc.value}-{co.value}"
             _mkdir(folder)
-            work += [(sc.value, co.value, seed * 100_003 + i, folder / f"{sc.value}-{co.value}-s{seed}-{i:03d}.mcap", opts)
-                     for i in range(count)]
+            for i in range(count):
+                job = (sc.value, co.value, seed * 100_003 + i, folder / f"{sc.value}-{co.value}-s{seed}-{i:03d}.mcap", opts)
+                if keep and already_written(*job):
+                    kept += 1
+                else:
+                    work.append(job)
     with Progress(console=err, transient=True, disable=not err.is_terminal) as progress, ProcessPoolExecutor(max_workers=jobs) as pool:
         task = progress.add_task("synthesizing", total=len(work))
         for _ in pool.map(_synth_one, work):
             progress.advance(task)
-    out.print(f"wrote {len(work)} recordings under {dataset}", highlight=False)
+    out.print(f"wrote {len(work)} recordings under {dataset}" + (f", kept {kept}" if kept else ""), highlight=False)
 
 
 def _synth_one(job: tuple) -> None:  # type: ignore[type-arg]

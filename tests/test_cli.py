@@ -135,6 +135,22 @@ def test_synth_dataset_layout(tmp_path: Path, capsys: pytest.CaptureFixture[str]
         assert mcap.with_name(mcap.stem + ".truth.json").exists()
 
 
+def test_synth_dataset_of_one_condition_keeps_what_stands(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    args = ("synth", "--dataset", str(tmp_path / "ds"), "--count", "1", "--seed", "2", "--width", "64", "--height", "36", "--only", "clean")
+    code, out, err = run(capsys, monkeypatch, *args)
+    assert code == 0, err
+    assert sorted(p.name for p in (tmp_path / "ds").iterdir()) == ["open-clean", "pick-place-clean"]
+    first = {p: p.stat().st_mtime_ns for p in (tmp_path / "ds").rglob("*.mcap")}
+    code, out, err = run(capsys, monkeypatch, *args, "--keep")
+    assert code == 0, err
+    assert "wrote 0 recordings" in out and "kept 2" in out
+    assert {p: p.stat().st_mtime_ns for p in (tmp_path / "ds").rglob("*.mcap")} == first
+    # Other options are another recording: it is written again.
+    code, out, err = run(capsys, monkeypatch, *args[:-2], "--only", "clean", "--width", "80", "--keep")
+    assert code == 0, err
+    assert "wrote 2 recordings" in out
+
+
 def test_synth_into_a_file_standing_for_the_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     blocker = tmp_path / "out"
     blocker.write_text("a file, not a folder")

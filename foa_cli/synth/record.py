@@ -8,6 +8,7 @@ centimetres and six degrees apart), both hung under camera_base on
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import json
 from collections.abc import Iterator
@@ -295,7 +296,7 @@ def truth(d: demo_mod.Demo, name: str, seed: int, opts: SynthOptions) -> dict[st
         "schema": "foa.truth/v1", "recording": name, "scenario": d.scenario, "condition": d.condition,
         "seed": seed, "frame": "world", "start_ns": BASE_NS, "instruction": " ".join(d.instruction),
         "task": "pick-place" if d.scenario == "pick-place" else "rotate-linkage",
-        "hand": d.hand, "grasp": when(d.grasp_t), "release": when(d.release_t),
+        "hand": d.hand, "grasp": when(d.grasp_t), "release": when(d.release_t), "synth": dataclasses.asdict(opts),
         "objects": [{"id": o.ident, "class_id": o.class_id, "color": o.colour,
                      "position": [round(float(v), 6) for v in o.centre]} for o in d.objects],
         "handtip": {"hand": d.hand, "stamps_ns": [BASE_NS + int(round(t * 1e9)) for t in tip_t],
@@ -312,6 +313,16 @@ def truth(d: demo_mod.Demo, name: str, seed: int, opts: SynthOptions) -> dict[st
         out["radius"] = round(float(np.linalg.norm((a.handle(0.0) - a.hinge)[:2])), 6)
         out["angle"] = round(a.max_angle, 6)
     return out
+
+
+def already_written(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> bool:
+    """Whether ``out`` and its truth stand, written for this scenario, condition, seed and options."""
+    try:
+        data = json.loads(out.with_name(f"{out.stem}.truth.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return (out.is_file() and isinstance(data, dict) and data.get("seed") == seed and data.get("scenario") == scenario
+            and data.get("condition") == condition and data.get("synth") == dataclasses.asdict(opts))
 
 
 def synthesize(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> dict[str, Any]:
