@@ -37,19 +37,24 @@ class Measurement:
     voxel_centroids: Array  # K x 3
 
 
-def pixel_labels(hsv: NDArray[np.uint8], cfg: SelectConfig) -> NDArray[np.int64]:
+# OpenCV's 8-bit hue is 0..179 (2 degrees a step): red..magenta in 60-degree sectors, red centred on 0.
+_HUE_LABEL = (((np.arange(256) + 15) // 30) % 6).astype(np.uint8)
+_HUE_BIN = ((np.arange(256) // 5) * 16).astype(np.uint16)
+
+
+def pixel_labels(hsv: NDArray[np.uint8], cfg: SelectConfig) -> NDArray[np.uint8]:
     """Colour label of each pixel: 0..5 hues (red..magenta), 6 black, 7 white, 8 grey."""
-    h = hsv[..., 0].astype(np.int64)
-    s = hsv[..., 1] / 255.0
-    v = hsv[..., 2] / 255.0
-    labels = ((h + 15) // 30) % 6
-    labels = np.where(s < cfg.color_min_saturation, np.where(v > cfg.color_white_value, 7, _GREY), labels)
-    return np.where(v < cfg.color_black_value, 6, labels)
+    s, v = hsv[..., 1], hsv[..., 2]
+    labels = _HUE_LABEL[hsv[..., 0]]
+    unsaturated = s < cfg.color_min_saturation * 255.0
+    labels[unsaturated] = np.where(v[unsaturated] > cfg.color_white_value * 255.0, 7, _GREY)
+    labels[v < cfg.color_black_value * 255.0] = 6
+    return labels
 
 
-def _fine_bins(hsv: NDArray[np.uint8]) -> NDArray[np.int64]:
+def _fine_bins(hsv: NDArray[np.uint8]) -> NDArray[np.uint16]:
     """A fine HSV bin per pixel (10 degrees of hue, 4 saturation and 4 value levels)."""
-    return (hsv[..., 0].astype(np.int64) // 5) * 16 + (hsv[..., 1].astype(np.int64) // 64) * 4 + hsv[..., 2].astype(np.int64) // 64
+    return _HUE_BIN[hsv[..., 0]] + ((hsv[..., 1] >> 6) << 2) + (hsv[..., 2] >> 6)
 
 
 def box_bounds(box: Array, width: int, height: int, margin: int = 0) -> tuple[int, int, int, int]:
@@ -128,6 +133,10 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
 
 def _away_from(points: Array, body: Array, radius: float) -> NDArray[np.bool_]:
     """Points farther than ``radius`` from every body point."""
+    near_points = np.all((body >= points.min(axis=0) - radius) & (body <= points.max(axis=0) + radius), axis=1)
+    body = body[near_points]  # the hand and forearm, at most, are near an object
+    if not len(body):
+        return np.ones(len(points), bool)
     lo, hi = body.min(axis=0) - radius, body.max(axis=0) + radius
     keep = ~np.all((points >= lo) & (points <= hi), axis=1)  # most points are nowhere near the body
     near = np.flatnonzero(~keep)
@@ -155,7 +164,7 @@ def body_points(joints: Array, step: float = 0.03) -> Array:
     return np.concatenate(pts) if pts else np.zeros((0, 3))
 
 
-def _vote(labels: NDArray[np.int64]) -> str:
+def _vote(labels: NDArray[np.uint8]) -> str:
     counts = np.bincount(labels[labels != _GREY], minlength=8)
     return COLOR_LABELS[int(np.argmax(counts))] if counts.sum() else ""
 

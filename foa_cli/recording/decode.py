@@ -37,21 +37,24 @@ def _rows(msg: Any, bpp: int) -> NDArray[np.uint8]:
 
 
 def colour_image(msg: Any) -> NDArray[np.uint8]:
-    """sensor_msgs/Image as H x W x 3 BGR uint8."""
+    """sensor_msgs/Image as H x W x 3 BGR uint8, read-only.
+
+    bgr8 and bgra8 (the Azure Kinect's) are views of the message's bytes,
+    not copies: a frame is measured only inside its boxes, and OpenCV copies
+    what it needs of a strided view.
+    """
     enc = str(msg.encoding).lower()
     if enc not in COLOUR_ENCODINGS:
         raise BadImage(f"unknown colour encoding {msg.encoding!r}")
     bpp = COLOUR_ENCODINGS[enc]
     px = _rows(msg, bpp).reshape(int(msg.height), int(msg.width), bpp)
-    if enc == "bgr8":
-        return np.ascontiguousarray(px)
-    if enc == "bgra8":
-        return np.ascontiguousarray(px[:, :, :3])
+    if enc in ("bgr8", "bgra8"):
+        return px[:, :, :3]
     if enc == "rgb8":
-        return np.ascontiguousarray(px[:, :, ::-1])
+        return cv2.cvtColor(px, cv2.COLOR_RGB2BGR)
     if enc == "rgba8":
-        return np.ascontiguousarray(px[:, :, 2::-1])
-    return np.repeat(px, 3, axis=2)
+        return cv2.cvtColor(px, cv2.COLOR_RGBA2BGR)
+    return cv2.cvtColor(px, cv2.COLOR_GRAY2BGR)
 
 
 def compressed_image(msg: Any) -> NDArray[np.uint8]:
@@ -74,11 +77,11 @@ def depth_image(msg: Any) -> NDArray[np.float32]:
     rows = _rows(msg, DEPTH_ENCODINGS[enc])
     if enc == "32FC1":
         dtype = ">f4" if msg.is_bigendian else "<f4"
-        depth = rows.copy().view(dtype).reshape(h, w).astype(np.float32)
+        depth = rows.view(dtype).reshape(h, w).astype(np.float32)
         depth[~np.isfinite(depth) | (depth <= 0)] = np.nan
         return depth
     dtype = ">u2" if msg.is_bigendian else "<u2"
-    mm = rows.copy().view(dtype).reshape(h, w)
+    mm = rows.view(dtype).reshape(h, w)
     depth = mm.astype(np.float32) * np.float32(0.001)
     depth[mm == 0] = np.nan
     return depth

@@ -10,11 +10,14 @@ takes every valid MCAP file.
 from __future__ import annotations
 
 import contextlib
+import heapq
 import io
 import os
 import struct
 import zlib
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, BinaryIO, Optional
@@ -319,14 +322,68 @@ def iter_messages(path: Path, topics: Optional[set[str]], salvage: bool = False)
             raise _wrap(path, err) from err
 
 
+_LOOKAHEAD = 4  # chunks decompressed ahead of the one being read
+_WORKERS = 2  # threads decompressing chunks (zstd, lz4 and crc32 release the GIL)
+
+
+def _wanted_chunks(summary: Any, topics: Optional[set[str]]) -> list[Any]:
+    """Chunk indexes that may hold ``topics``, in the order the library's seeking reader visits them."""
+    out = []
+    for ci in summary.chunk_indexes:
+        if topics is None or not ci.message_index_offsets or any(
+                cid in summary.channels and summary.channels[cid].topic in topics for cid in ci.message_index_offsets):
+            out.append(ci)
+    return sorted(out, key=lambda ci: (ci.message_start_time, ci.chunk_start_offset))
+
+
+def _load_chunk(fd: int, ci: Any) -> list[Any]:
+    """One chunk's records: read at its offset, decompressed, its CRC checked."""
+    body = os.pread(fd, ci.chunk_length - 9, ci.chunk_start_offset + 9)  # past the opcode and length
+    if len(body) != ci.chunk_length - 9:
+        raise EndOfFile()
+    return breakup_chunk(Chunk.read(ReadDataStream(io.BytesIO(body))), validate_crc=True)
+
+
 def _iter_seeking(f: BinaryIO, summary: Any, topics: Optional[set[str]]) -> Iterator[RawMessage]:
-    reader = SeekingReader(f, validate_crcs=True)  # a chunk of another compression fails its CRC, not silently
-    reader._summary = summary  # reuse the summary read once
-    for schema, channel, message in reader.iter_messages(topics=sorted(topics) if topics is not None else None):
-        yield RawMessage(
-            channel.topic, schema.name if schema else "", channel.message_encoding,
-            message.log_time, message.data, channel.id, schema,
-        )
+    """Messages in log-time order (ties by chunk offset, then position), as mcap's SeekingReader gives them.
+
+    The chunks are decompressed and checked ahead, in threads, while the
+    caller works on the messages of the current one. A chunk of another
+    compression than it says fails its CRC, not silently.
+    """
+    if not summary.chunk_indexes:
+        f.seek(0)
+        yield from _iter_streaming(f, topics)
+        return
+    chunks = _wanted_chunks(summary, topics)
+    heap: list[tuple[int, int, int, Message]] = []
+    pending: deque[Any] = deque()
+    with ThreadPoolExecutor(_WORKERS, thread_name_prefix="foa-chunk") as pool:
+        try:
+            for ci in chunks[:_LOOKAHEAD]:
+                pending.append(pool.submit(_load_chunk, f.fileno(), ci))
+            k = 0
+            while k < len(chunks) or heap:
+                if k < len(chunks) and (not heap or (chunks[k].message_start_time, chunks[k].chunk_start_offset) <= heap[0][:2]):
+                    records = pending.popleft().result()
+                    if k + _LOOKAHEAD < len(chunks):
+                        pending.append(pool.submit(_load_chunk, f.fileno(), chunks[k + _LOOKAHEAD]))
+                    offset = chunks[k].chunk_start_offset
+                    for index, record in enumerate(records):
+                        if isinstance(record, Message):
+                            channel = summary.channels.get(record.channel_id)
+                            if channel is not None and (topics is None or channel.topic in topics):
+                                heapq.heappush(heap, (record.log_time, offset, index, record))
+                    k += 1
+                    continue
+                _, _, _, record = heapq.heappop(heap)
+                channel = summary.channels[record.channel_id]
+                schema = summary.schemas.get(channel.schema_id) if channel.schema_id else None
+                yield RawMessage(channel.topic, schema.name if schema else "", channel.message_encoding,
+                                 record.log_time, record.data, channel.id, schema)
+        finally:
+            for fut in pending:
+                fut.cancel()
 
 
 def _iter_streaming(f: BinaryIO, topics: Optional[set[str]]) -> Iterator[RawMessage]:

@@ -67,7 +67,7 @@ class Frame:
     """A colour image with the depth image paired to it by stamp."""
 
     stamp_ns: int
-    colour: NDArray[np.uint8]  # H x W x 3, BGR
+    colour: NDArray[np.uint8]  # H x W x 3, BGR; read-only, perhaps a strided view of the message
     depth_m: Optional[NDArray[np.float32]]  # H x W metres, NaN where no reading
     frame_id: str
 
