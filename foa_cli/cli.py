@@ -336,7 +336,7 @@ def eval_cmd(
                         for m in ("median_abs_s", "p90_abs_s", "within_0.1", "within_0.2", "median_signed_s")),
                       f(r["hand_accuracy"], True), f(r["release_position_median_m"]))
     out.print(table)
-    out.print(f"wrote {path} and {report / 'fig7_errors.png'}", highlight=False)
+    out.print(f"wrote {path}, {report / 'report.md'} and {report / 'fig7_errors.png'}", highlight=False)
 
 
 @app.command("eval-train")

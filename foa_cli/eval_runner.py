@@ -13,7 +13,7 @@ import numpy as np
 from foa_cli import artifacts, bsn, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import FoaError, UsageError
-from foa_cli.evaluate import Outcome, histogram_figure, no_foa, outcome, summarise, truth_of
+from foa_cli.evaluate import Outcome, histogram_figure, markdown_table, no_foa, outcome, summarise, truth_of
 from foa_cli.recording.reader import find_recordings, recording_name
 
 _PARSER: dict[str, Any] = {}
@@ -81,7 +81,7 @@ def _map(fn: Callable[[Any], Any], items: list[Any], jobs: int, progress: Option
 
 def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path], jobs: int = 1,
                      progress: Optional[Callable[[int], None]] = None) -> tuple[list[dict[str, Any]], Path]:
-    """Every method on every recording with truth under ``data``; writes report.json and fig7_errors.png."""
+    """Every method on every recording with truth under ``data``; writes report.json, report.md and fig7_errors.png."""
     recs = _recordings(data)
     work = report / "runs"
     done = _map(_one, [(cfg, r, work) for r in recs], jobs, progress)
@@ -100,6 +100,7 @@ def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path
     doc = {"schema": "foa.eval/v1", "data": str(data), "model": str(model) if model else None, "rows": rows,
            "outcomes": [o.__dict__ for o in outcomes]}
     artifacts.write_atomic(report / "report.json", (json.dumps(doc, indent=2) + "\n").encode())
+    artifacts.write_atomic(report / "report.md", markdown_table(rows).encode())
     figure = report / "fig7_errors.png"
     artifacts.write_atomic(figure, histogram_figure(outcomes))
     return rows, report / "report.json"

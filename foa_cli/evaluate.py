@@ -106,6 +106,28 @@ def summarise(outcomes: list[Outcome]) -> list[dict[str, Any]]:
     return rows
 
 
+def markdown_table(rows: list[dict[str, Any]]) -> str:
+    """The report's rows as a Markdown table (report.md), for a README or a paper's notes."""
+    def num(v: Optional[float]) -> str:
+        return "—" if v is None else f"{v:.3f}"
+
+    def pct(v: Optional[float]) -> str:
+        return "—" if v is None else f"{100 * v:.0f}%"
+
+    head = ("scenario", "condition", "method", "n", "fail", "grasp med abs (s)", "grasp p90 (s)", "grasp ≤0.1 s",
+            "grasp ≤0.2 s", "grasp med signed (s)", "release med abs (s)", "release p90 (s)", "release ≤0.1 s",
+            "release ≤0.2 s", "release med signed (s)", "hand", "release pos (m)")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [r["scenario"], r["condition"], r["method"], str(r["recordings"]), str(r["failures"])]
+        for key in ("grasp", "release"):
+            cells += [num(r[f"{key}_median_abs_s"]), num(r[f"{key}_p90_abs_s"]), pct(r[f"{key}_within_0.1"]),
+                      pct(r[f"{key}_within_0.2"]), num(r[f"{key}_median_signed_s"])]
+        cells += [pct(r["hand_accuracy"]), num(r["release_position_median_m"])]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def histogram_figure(outcomes: list[Outcome]) -> bytes:
     """Stacked histograms of the timing errors, like the paper's Fig. 7: a column per method, rows grasp and release."""
     import io

@@ -30,3 +30,5 @@ def test_eval_reports_every_method_scenario_and_condition(tmp_path: Path, capsys
     assert all(r["recordings"] == 1 for r in foa)
     assert sum(r["grasp_within_0.2"] for r in foa) >= 5  # most of the eight recordings
     assert (tmp_path / "report" / "fig7_errors.png").read_bytes()[:4] == b"\x89PNG"
+    table = (tmp_path / "report" / "report.md").read_text().splitlines()
+    assert len(table) == 2 + len(report["rows"]) and table[2].startswith("| open | clean | bsn | 1 |")
