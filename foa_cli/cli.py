@@ -10,7 +10,7 @@ import json
 import sys
 from enum import Enum
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional
 
 import typer
 from rich.console import Console
@@ -24,7 +24,7 @@ from foa_cli.errors import FoaError, UsageError
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Verbal focus-of-attention task models from recorded demonstrations.")
 out = Console(width=None if sys.stdout.isatty() else 160)
 err = Console(stderr=True, width=None if sys.stderr.isatty() else 100000)
-_state = {"debug": False, "config": None, "set": ()}
+_state: dict[str, Any] = {"debug": False, "config": None, "set": ()}
 
 
 def _version(value: bool) -> None:
@@ -327,7 +327,7 @@ def eval_cmd(
     for col in cols:
         table.add_column(col, justify="left" if col in cols[:3] else "right")
 
-    def f(v: object, pct: bool = False) -> str:
+    def f(v: Any, pct: bool = False) -> str:
         return "—" if v is None else f"{100 * v:.0f}%" if pct else f"{v:.3f}" if isinstance(v, float) else str(v)
 
     for r in rows:

@@ -250,15 +250,16 @@ def _check_ranges(cfg: Config) -> None:
     for key, (value, allowed) in choices.items():
         if value not in allowed:
             raise ConfigError(f"config key {key}: expected one of {', '.join(allowed)}, got {value!r}")
-    positive = {"select.voxel_size_m": cfg.select.voxel_size_m, "detect.max_hand_distance_m": cfg.detect.max_hand_distance_m,
+    positive: dict[str, float] = {"select.voxel_size_m": cfg.select.voxel_size_m, "detect.max_hand_distance_m": cfg.detect.max_hand_distance_m,
                 "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.depth_band_m": cfg.select.depth_band_m}
-    for key, value in positive.items():
-        if not value > 0:
-            raise ConfigError(f"config key {key} must be > 0, got {value}")
-    for key, value in {"detect.existence_threshold": cfg.detect.existence_threshold,
-                       "detect.window_fraction": cfg.detect.window_fraction, "select.min_score": cfg.select.min_score}.items():
-        if not 0 <= value <= 1:
-            raise ConfigError(f"config key {key} must be within 0..1, got {value}")
+    for key, number in positive.items():
+        if not number > 0:
+            raise ConfigError(f"config key {key} must be > 0, got {number}")
+    bounded: dict[str, float] = {"detect.existence_threshold": cfg.detect.existence_threshold,
+                       "detect.window_fraction": cfg.detect.window_fraction, "select.min_score": cfg.select.min_score}
+    for key, number in bounded.items():
+        if not 0 <= number <= 1:
+            raise ConfigError(f"config key {key} must be within 0..1, got {number}")
     for key in ("handtip_left", "handtip_right"):
         if not 0 <= getattr(rec, key) < 32:
             raise ConfigError(f"config key recording.{key} must be a joint index 0..31")

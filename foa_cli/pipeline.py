@@ -316,7 +316,7 @@ def encode_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
     span = (skeleton.stamps_ns >= det["grasp"]["stamp_ns"]) & (skeleton.stamps_ns <= det["release"]["stamp_ns"])
     hand_path = skeleton.joint(joint)[span]
     target_name = det["target"]["name"]
-    tasks = []
+    tasks: list[dict[str, Any]] = []
     for group in task_group(parse_doc["tasks"]):
         task: dict[str, Any] = {"type": group["type"], "verbs": group["verbs"], "object": group["object"]}
         if group["object"] and group["object"]["name"] == target_name and not any("grasp" in t for t in tasks):

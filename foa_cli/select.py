@@ -93,7 +93,7 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     inner = box_bounds(box, wid, hgt)
     outer = box_bounds(box, wid, hgt, cfg.background_ring_px)
     x0, y0, x1, y1 = inner
-    hsv = cv2.cvtColor(colour[outer[1]:outer[3], outer[0]:outer[2]], cv2.COLOR_BGR2HSV)
+    hsv = np.asarray(cv2.cvtColor(colour[outer[1]:outer[3], outer[0]:outer[2]], cv2.COLOR_BGR2HSV), dtype=np.uint8)
     shifted = (x0 - outer[0], y0 - outer[1], x1 - outer[0], y1 - outer[1])
     bg = _background(hsv, shifted, (0, 0, hsv.shape[1], hsv.shape[0]))
     box_hsv = hsv[shifted[1]:shifted[3], shifted[0]:shifted[2]]

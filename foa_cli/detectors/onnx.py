@@ -42,13 +42,13 @@ class OnnxDetector:
         canvas = np.full((size, size, 3), 114, np.uint8)
         canvas[: resized.shape[0], : resized.shape[1]] = resized
         self._net.setInput(cv2.dnn.blobFromImage(canvas, 1 / 255.0, (size, size), swapRB=True))
-        out = np.asarray(self._net.forward())
+        raw = np.asarray(self._net.forward())
         # OpenCV may add trailing unit axes (1 x F x N x 1): fold them away.
         if self.cfg.layout == "yolov8":
-            rows = out.reshape(out.shape[1], -1).T  # (4 + C) x N -> N x (4 + C)
+            rows = raw.reshape(raw.shape[1], -1).T  # (4 + C) x N -> N x (4 + C)
             boxes, scores = rows[:, :4], rows[:, 4:]
         else:
-            rows = out.reshape(-1, out.shape[2] if out.ndim >= 3 else out.shape[-1])  # N x (5 + C)
+            rows = raw.reshape(-1, raw.shape[2] if raw.ndim >= 3 else raw.shape[-1])  # N x (5 + C)
             boxes, scores = rows[:, :4], rows[:, 5:] * rows[:, 4:5]
         if scores.shape[1] != len(self.classes):
             raise DetectionError(f"{self.cfg.model}: the model gives {scores.shape[1]} class scores, "

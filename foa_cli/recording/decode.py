@@ -51,10 +51,10 @@ def colour_image(msg: Any) -> NDArray[np.uint8]:
     if enc in ("bgr8", "bgra8"):
         return px[:, :, :3]
     if enc == "rgb8":
-        return cv2.cvtColor(px, cv2.COLOR_RGB2BGR)
+        return np.asarray(cv2.cvtColor(px, cv2.COLOR_RGB2BGR), dtype=np.uint8)
     if enc == "rgba8":
-        return cv2.cvtColor(px, cv2.COLOR_RGBA2BGR)
-    return cv2.cvtColor(px, cv2.COLOR_GRAY2BGR)
+        return np.asarray(cv2.cvtColor(px, cv2.COLOR_RGBA2BGR), dtype=np.uint8)
+    return np.asarray(cv2.cvtColor(px, cv2.COLOR_GRAY2BGR), dtype=np.uint8)
 
 
 def compressed_image(msg: Any) -> NDArray[np.uint8]:
@@ -65,7 +65,7 @@ def compressed_image(msg: Any) -> NDArray[np.uint8]:
     img = cv2.imdecode(np.frombuffer(msg.data, dtype=np.uint8), cv2.IMREAD_COLOR)
     if img is None:
         raise BadImage(f"cannot decode compressed image of format {msg.format!r}")
-    return img
+    return np.asarray(img, dtype=np.uint8)
 
 
 def depth_image(msg: Any) -> NDArray[np.float32]:

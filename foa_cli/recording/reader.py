@@ -198,7 +198,7 @@ class Recording:
         the whole file: they are read together, once, and kept.
         """
         if "roles" in self.__dict__:  # (not while the roles are being resolved)
-            small = {self.roles[r].topic for r in self._SMALL_ROLES if self.roles[r].topic}
+            small: set[str] = {t for r in self._SMALL_ROLES if (t := self.roles[r].topic)}
             if topics and topics <= small:
                 if self._small is None:
                     cache: dict[str, list[mcapio.RawMessage]] = {t: [] for t in small}
@@ -322,8 +322,8 @@ class Recording:
         bodies: dict[int, dict[int, np.ndarray]] = {}
         frames: dict[str, Any] = {}
         cam_pos: dict[int, list[float]] = {}
-        for joints in self._marker_joints(topic):
-            for body, joint, frame_id, stamp, x, y, z in joints:
+        for marker_joints in self._marker_joints(topic):
+            for body, joint, frame_id, stamp, x, y, z in marker_joints:
                 if joint >= NUM_JOINTS:
                     continue
                 row = bodies.setdefault(body, {}).setdefault(stamp, np.full((NUM_JOINTS, 3), np.nan))

@@ -44,7 +44,7 @@ class CameraModel:
         pts = np.stack([np.ravel(u), np.ravel(v)], axis=-1).astype(np.float64)[:, None, :]
         und = cv2.undistortPoints(pts, self.k, self.d)[:, 0, :]
         shape = np.shape(u)
-        return und[:, 0].reshape(shape), und[:, 1].reshape(shape)
+        return np.asarray(und[:, 0], dtype=np.float64).reshape(shape), np.asarray(und[:, 1], dtype=np.float64).reshape(shape)
 
     def project(self, points: Array) -> Array:
         """Pixel (u, v) of camera-frame points (..., 3) in metres, distorted."""

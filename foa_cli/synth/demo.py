@@ -426,7 +426,7 @@ def body_joints(person: Array, tips: dict[str, Array]) -> Array:
         j[wr] = j[hd] - direction * 0.07
         reach = np.linalg.norm(j[wr] - j[sh])
         upper, fore = 0.29, 0.26
-        a = np.clip((upper ** 2 - fore ** 2 + reach ** 2) / (2 * max(reach, 1e-6)), 0, upper)
+        a = float(np.clip((upper ** 2 - fore ** 2 + reach ** 2) / (2 * max(float(reach), 1e-6)), 0, upper))
         bend = np.sqrt(max(upper ** 2 - a ** 2, 0.0))
         outward = sign * left - direction * float(np.dot(sign * left, direction))
         outward = outward / max(np.linalg.norm(outward), 1e-6)

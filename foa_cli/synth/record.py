@@ -183,7 +183,7 @@ _SPRITES: dict[str, np.ndarray] = {}
 def _sprite(klass: str) -> np.ndarray:
     if klass not in _SPRITES:
         path = Path(__file__).resolve().parent / "sprites" / f"{klass}.png"
-        _SPRITES[klass] = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        _SPRITES[klass] = np.asarray(cv2.imread(str(path), cv2.IMREAD_UNCHANGED))
     return _SPRITES[klass]
 
 
