@@ -25,6 +25,7 @@ from rich.console import Console
 from rich.table import Table
 
 from foa_cli.config import load_config
+from foa_cli.errors import FoaError
 from foa_cli.recording.reader import Recording
 from foa_cli.synth.record import SynthOptions, synthesize
 
@@ -33,12 +34,12 @@ DATA = ROOT / "data"
 console = Console()
 
 
-def _make(name: str, seconds: float, **opts: Any) -> Path:
+def _make(name: str, seconds: float, seed: int = 7, **opts: Any) -> Path:
     path = DATA / f"{name}.mcap"
     if not path.exists():
         DATA.mkdir(exist_ok=True)
         console.print(f"synthesizing {path} ({seconds:.0f} s) ...")
-        synthesize("pick-place", "both", 7, path, SynthOptions(duration=seconds, **opts))
+        synthesize("pick-place", "both", seed, path, SynthOptions(duration=seconds, **opts))
     return path
 
 
@@ -72,7 +73,7 @@ def _run_rss(args: list[str]) -> tuple[float, int]:
     return elapsed, usage.ru_maxrss * 1024
 
 
-def _stage_times(path: Path, out: Path, detector: str) -> dict[str, float]:
+def _stage_times(path: Path, out: Path, detector: str) -> tuple[dict[str, float], bool]:
     """Seconds per stage of foa run (parse excluded: it does not depend on the recording's length)."""
     from foa_cli import pipeline
     from foa_cli.nlp import load_backend
@@ -82,48 +83,65 @@ def _stage_times(path: Path, out: Path, detector: str) -> dict[str, float]:
     pipeline.parse_recording(lambda: LanguageParser(load_backend("spacy"), cfg.parse), "spacy", cfg, path, out, None, force=True)
     times = {}
     times["select"], _ = _timed(lambda: pipeline.select_recording(cfg, path, out, detector, force=True))
-    times["detect"], _ = _timed(lambda: pipeline.detect_recording(cfg, path, out, force=True))
-    times["encode"], _ = _timed(lambda: pipeline.encode_recording(cfg, path, out, force=True))
-    return times
+    t0 = time.perf_counter()
+    try:
+        times["detect"], _ = _timed(lambda: pipeline.detect_recording(cfg, path, out, force=True))
+        times["encode"], _ = _timed(lambda: pipeline.encode_recording(cfg, path, out, force=True))
+    except FoaError as err:  # timed all the same; reported as not found
+        console.print(f"[yellow]{err}[/yellow]")
+        times.setdefault("detect", time.perf_counter() - t0)
+        return times, False
+    return times, True
+
+
+PARTS = ("kinect", "ssd", "batch")
 
 
 def main() -> None:
+    """`python bench/bench.py [kinect] [ssd] [batch]`: all parts, or those named (kept with the other parts' last results)."""
+    parts = sys.argv[1:] or list(PARTS)
+    if not set(parts) <= set(PARTS):
+        raise SystemExit(f"bench: parts are {', '.join(PARTS)}")
     kinect = {"width": 1280, "height": 720, "rate_hz": 5.0, "skeleton_hz": 15.0, "colour_format": "raw"}
     one = _make("kinect-1min", 60, **kinect)
     five = _make("kinect-5min", 300, **kinect)
     small = [_make(f"batch-{i}", 12, width=640, height=360, rate_hz=5.0) for i in range(8)]
-    results: dict[str, Any] = {"machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-                               f"Python {platform.python_version()}"}
-    rows = []
+    results: dict[str, Any] = {}
+    if len(parts) < len(PARTS) and (ROOT / "results.json").exists():
+        results = json.loads((ROOT / "results.json").read_text())
+    results["machine"] = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
     with tempfile.TemporaryDirectory() as tmp:
         tmpd = Path(tmp)
-        for label, path, seconds in (("1 min", one, 60.0), ("5 min", five, 300.0)):
+        for label, path, seconds in (("1 min", one, 60.0), ("5 min", five, 300.0)) if "kinect" in parts else ():
             bare, _ = _timed(lambda: _bare_stream(path))
             read, n = _timed(lambda: _foa_read(path))
-            stages = _stage_times(path, tmpd / label.replace(" ", ""), "recorded")  # select includes detect+measure
+            stages, _ = _stage_times(path, tmpd / label.replace(" ", ""), "recorded")  # select includes detect+measure
             pipeline = sum(stages.values())
             wall, rss = _run_rss(["run", str(path), "-o", str(tmpd / f"run-{label[0]}"), "--force"])
             results[label] = {"frames": n, "bare_stream_s": bare, "foa_read_s": read, "read_overhead": read / bare,
                               "read_fps": n / read,
                               **{f"{k}_fps": n / v for k, v in stages.items()}, "pipeline_s": pipeline,
                               "speed_vs_real_time": seconds / pipeline, "run_wall_s": wall, "run_peak_rss_mb": rss / 2**20}
-            rows.append((label, results[label]))
             _save(results)
-        # The built-in detector: on a 1-minute scene of photographed objects it can recognise.
-        photo = _make("photo-1min", 60, width=960, height=540, rate_hz=5.0, photos=True, detections=False, colour_format="jpeg")
-        ssd = _stage_times(photo, tmpd / "ssd", "ssd-coco")
-        results["1 min"]["ssd_select_fps"] = 301 / ssd["select"]
-        results["1 min"]["speed_vs_real_time_ssd"] = 60.0 / sum(ssd.values())
+        if "kinect" in parts:
+            results["memory_5min_vs_1min"] = results["5 min"]["run_peak_rss_mb"] / results["1 min"]["run_peak_rss_mb"]
+        if "ssd" in parts:
+            # The built-in detector: a 1-minute scene of photographed objects (the target a cup, which it knows well).
+            photo = _make("photo-1min", 60, seed=14, width=960, height=540, rate_hz=5.0, photos=True, detections=False,
+                          colour_format="jpeg")
+            ssd, found = _stage_times(photo, tmpd / "ssd", "ssd-coco")
+            results["ssd"] = {"frames": 301, "select_s": ssd["select"], "select_fps": 301 / ssd["select"],
+                              "speed_vs_real_time": 60.0 / sum(ssd.values()), "grasp_and_release_found": found}
         _save(results)
-        # Batch: 8 recordings, JOBS=1 against JOBS=2.
-        folder = tmpd / "batch"
-        folder.mkdir()
-        for p in small:
-            shutil.copy(p, folder / p.name)
-        b1, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "b1"), "--jobs", "1", "--force"])
-        b2, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "b2"), "--jobs", "2", "--force"])
-        results["batch"] = {"jobs1_s": b1, "jobs2_s": b2, "speedup": b1 / b2}
-    results["memory_5min_vs_1min"] = results["5 min"]["run_peak_rss_mb"] / results["1 min"]["run_peak_rss_mb"]
+        if "batch" in parts:
+            # Batch: 8 recordings, JOBS=1 against JOBS=2.
+            folder = tmpd / "batch"
+            folder.mkdir()
+            for p in small:
+                shutil.copy(p, folder / p.name)
+            b1, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "b1"), "--jobs", "1", "--force"])
+            b2, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "b2"), "--jobs", "2", "--force"])
+            results["batch"] = {"jobs1_s": b1, "jobs2_s": b2, "speedup": b1 / b2}
     _save(results)
     _report(results)
 
@@ -148,11 +166,13 @@ def _report(r: dict[str, Any]) -> None:
     row("detect (frames/s)", "detect_fps", ".1f")
     row("encode (frames/s)", "encode_fps", ".1f")
     row("speed vs real time, recorded detections (x)", "speed_vs_real_time", ".1f", ">= 10")
-    table.add_row("select with ssd-coco, 960x540 photographs (frames/s)", f"{a['ssd_select_fps']:.1f}", "", "")
-    table.add_row("speed vs real time, ssd-coco (x)", f"{a['speed_vs_real_time_ssd']:.1f}", "", ">= 2")
+    if "ssd" in r:
+        table.add_row("select with ssd-coco, 960x540 photographs (frames/s)", f"{r['ssd']['select_fps']:.1f}", "", "")
+        table.add_row("speed vs real time, ssd-coco (x)", f"{r['ssd']['speed_vs_real_time']:.1f}", "", ">= 2")
     row("foa run peak RSS (MB)", "run_peak_rss_mb", ".0f", "< 1024")
     table.add_row("peak RSS, 5 min / 1 min (x)", "", f"{r['memory_5min_vs_1min']:.2f}", "<= 1.2")
-    table.add_row("batch of 8, JOBS=2 vs JOBS=1 (x)", f"{r['batch']['speedup']:.2f}", "", ">= 1.7")
+    if "batch" in r:
+        table.add_row("batch of 8, JOBS=2 vs JOBS=1 (x)", f"{r['batch']['speedup']:.2f}", "", ">= 1.7")
     console.print(table)
 
 

@@ -402,6 +402,7 @@ def synth_cmd(
     duration: float = typer.Option(0.0, "--duration", help="Seconds; a longer recording goes on with idle gestures after the task."),
     jobs: int = typer.Option(1, "--jobs", "-j", min=1, help="Recordings synthesized in parallel (--dataset)."),
     conditions: Optional[list[Condition]] = typer.Option(None, "--only", help="Only this condition (--dataset; repeatable)."),
+    scenarios: Optional[list[Scenario]] = typer.Option(None, "--only-scenario", help="Only this scenario (--dataset; repeatable)."),
     keep: bool = typer.Option(False, "--keep", help="Keep recordings already written with the same seed and options (--dataset)."),
 ) -> None:
     """Write simulated demonstrations with their ground truth beside them."""
@@ -425,7 +426,7 @@ def synth_cmd(
     from foa_cli.synth.record import already_written
 
     work, kept = [], 0
-    for sc in Scenario:
+    for sc in scenarios or list(Scenario):
         for co in conditions or list(Condition):
             folder = dataset / f"{sc.value}-{co.value}"
             _mkdir(folder)

@@ -278,10 +278,11 @@ def _closest(loc: Locations, tips: dict[str, Any]) -> Optional[float]:
     if len(loc.obs_centroid) == 0:
         return None
     best = np.inf
+    objects = loc.obs_centroid[::max(1, len(loc.obs_centroid) // 500)]
     for path in tips.values():
         ok = path[np.all(np.isfinite(path), axis=1)]
-        if len(ok):
-            d = np.linalg.norm(ok[:, None, :] - loc.obs_centroid[None, ::max(1, len(loc.obs_centroid) // 500), :], axis=2)
+        for k in range(0, len(ok), 256):  # in blocks: memory does not grow with the recording's length
+            d = np.linalg.norm(ok[k:k + 256, None, :] - objects[None, :, :], axis=2)
             best = min(best, float(d.min()))
     return round(best, 4) if np.isfinite(best) else None
 

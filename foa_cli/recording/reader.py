@@ -195,11 +195,12 @@ class Recording:
 
         The small topics (skeleton, TF, transcript, detections, intrinsics) sit
         in the same chunks as the images, so reading any of them decompresses
-        the whole file: they are read together, once, and kept.
+        the whole file: they are read together, once, and kept (the skeleton's
+        only until it is decoded: it is most of their bytes).
         """
         if "roles" in self.__dict__:  # (not while the roles are being resolved)
             small: set[str] = {t for r in self._SMALL_ROLES if (t := self.roles[r].topic)}
-            if topics and topics <= small:
+            if topics and topics <= small and (self._small is None or topics <= self._small.keys()):
                 if self._small is None:
                     cache: dict[str, list[mcapio.RawMessage]] = {t: [] for t in small}
                     for f in self.files:
@@ -315,6 +316,8 @@ class Recording:
         """The followed body's 32 joints over time, in the environment frame (read once)."""
         if self._skeleton is None:
             self._skeleton = self._read_skeleton()
+            if self._small is not None:  # decoded: its raw messages are not needed again
+                self._small.pop(self.topic("skeleton"), None)
         return self._skeleton
 
     def _read_skeleton(self) -> Skeleton:
