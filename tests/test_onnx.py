@@ -17,6 +17,8 @@ pytest.importorskip("onnx", reason="torch.onnx.export needs the onnx package (ma
 from foa_cli.detectors.onnx import OnnxDetector  # noqa: E402
 
 SIZE = 320
+# torch's TorchScript-based exporter (the one that needs no onnxscript) warns that it is deprecated.
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
 
 class RedBlob(torch.nn.Module):  # type: ignore[misc]
