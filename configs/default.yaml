@@ -103,9 +103,9 @@ select:
              mustard bottle: bottle, television: tv, phone: cell phone, remote control: remote, sofa: couch,
              table: dining table, plant: potted plant, microwave oven: microwave, doughnut: donut}
   ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
-    input_width: 534            # (int) network input; 534x300 keeps a 16:9 frame's aspect ratio
-    input_height: 300           # (int)
-    hand_crops: true            # (bool) also run on native-resolution crops around the projected hand tips, and merge
+    input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
+    input_height: 540           # (int)
+    hand_crops: false           # (bool) also run on native-resolution crops around the projected hand tips, and merge
     crop_px: 300                # (int) side of a hand crop, colour pixels
     nms_iou: 0.5                # (float) boxes of one class overlapping more than this are merged
     threads: 2                  # (int) OpenCV threads

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: d6256c171755b1c7
+inputs_sha256: 8e2a07e1000bf0a0
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -29,12 +29,12 @@ tasks:
     t: 4.836333
     location:
     - 5
-    - 2
+    - 3
     - 5
     position:
-    - 0.7763
-    - 0.4164
-    - 0.8244
+    - 0.7689
+    - 0.4619
+    - 0.8399
   waypoints:
   - - 1.0905
     - -0.0998
