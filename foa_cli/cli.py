@@ -315,6 +315,7 @@ def eval_cmd(
     from rich.progress import Progress
 
     from foa_cli.eval_runner import evaluate_dataset
+    from foa_cli.evaluate import TABLE_HEAD, table_cells
 
     if model is None and Path("models/bsn.pt").exists():
         model = Path("models/bsn.pt")
@@ -322,19 +323,10 @@ def eval_cmd(
         task = progress.add_task("evaluating", total=None)
         rows, path = evaluate_dataset(cfg(), data, report, model, jobs, lambda n: progress.update(task, completed=n))
     table = Table(title=f"foa eval: {data}")
-    cols = ("scenario", "condition", "method", "n", "fail", "grasp med|e|", "grasp p90", "grasp <=0.1", "grasp <=0.2",
-            "grasp med e", "release med|e|", "release p90", "release <=0.1", "release <=0.2", "release med e", "hand", "release pos m")
-    for col in cols:
-        table.add_column(col, justify="left" if col in cols[:3] else "right")
-
-    def f(v: Any, pct: bool = False) -> str:
-        return "—" if v is None else f"{100 * v:.0f}%" if pct else f"{v:.3f}" if isinstance(v, float) else str(v)
-
+    for i, col in enumerate(TABLE_HEAD):
+        table.add_column(col, justify="left" if i < 3 else "right")
     for r in rows:
-        table.add_row(r["scenario"], r["condition"], r["method"], str(r["recordings"]), str(r["failures"]),
-                      *(f(r[f"{k}_{m}"], m.startswith("within")) for k in ("grasp", "release")
-                        for m in ("median_abs_s", "p90_abs_s", "within_0.1", "within_0.2", "median_signed_s")),
-                      f(r["hand_accuracy"], True), f(r["release_position_median_m"]))
+        table.add_row(*table_cells(r))
     out.print(table)
     out.print(f"wrote {path}, {report / 'report.md'} and {report / 'fig7_errors.png'}", highlight=False)
 

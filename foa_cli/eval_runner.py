@@ -15,6 +15,7 @@ from foa_cli.config import Config
 from foa_cli.errors import FoaError, UsageError
 from foa_cli.evaluate import Outcome, histogram_figure, markdown_table, no_foa, outcome, summarise, truth_of
 from foa_cli.recording.reader import find_recordings, recording_name
+from foa_cli.recording.types import Skeleton
 
 _PARSER: dict[str, Any] = {}
 
@@ -42,18 +43,27 @@ def _one(args: tuple[Config, Path, Path]) -> tuple[list[Outcome], Optional[dict[
         results.append(outcome(name, truth, "verbal-foa", det["grasp"], det["release"]))
     except FoaError as err:
         results.append(outcome(name, truth, "verbal-foa", None, None, str(err)))
-    rec = pipeline.shared_recording(rec_path, cfg)  # what detect read, not read again
     try:
-        table, _, _ = pipeline.measured_detections(rec, cfg, None, out, False)
-        skeleton = rec.skeleton()
-        g, r = no_foa(table.arrays(), skeleton, cfg)
+        arrays, skeleton = _measured(cfg, rec_path, out)
+        g, r = no_foa(arrays, skeleton, cfg)
         results.append(outcome(name, truth, "no-foa", g, r))
-        feats = bsn.features(table.arrays(), skeleton, truth["target"]["class_id"], (cfg.recording.handtip_left, cfg.recording.handtip_right))
-        seq = {"stamps_ns": skeleton.stamps_ns, "x": feats}
+        seq = {"stamps_ns": skeleton.stamps_ns, "x": _features(cfg, arrays, skeleton, truth)}
     except FoaError as err:
         results.append(outcome(name, truth, "no-foa", None, None, str(err)))
         seq = None
     return results, seq
+
+
+def _measured(cfg: Config, rec_path: Path, out: Path) -> tuple[dict[str, Any], Skeleton]:
+    """Every detection, measured (cached in detections.npz), and the skeleton; what select read is not read again."""
+    rec = pipeline.shared_recording(rec_path, cfg)
+    table, _, _ = pipeline.measured_detections(rec, cfg, None, out, False)
+    return table.arrays(), rec.skeleton()
+
+
+def _features(cfg: Config, arrays: dict[str, Any], skeleton: Skeleton, truth: dict[str, Any]) -> np.ndarray:
+    """The BSN baseline's per-step features, with the target's class (as the paper gave BSN)."""
+    return bsn.features(arrays, skeleton, truth["target"]["class_id"], (cfg.recording.handtip_left, cfg.recording.handtip_right))
 
 
 def _recordings(data: Path, condition: Optional[str] = None) -> list[Path]:
@@ -109,14 +119,12 @@ def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path
 def _train_one(args: tuple[Config, Path, Path]) -> Optional[tuple[np.ndarray, np.ndarray, int, int]]:
     cfg, rec_path, out = args
     truth = truth_of(rec_path)
-    rec = pipeline.shared_recording(rec_path, cfg)  # what detect read, not read again
+    assert truth is not None
     try:
-        table, _, _ = pipeline.measured_detections(rec, cfg, None, out, False)
-        skeleton = rec.skeleton()
+        arrays, skeleton = _measured(cfg, rec_path, out)
     except FoaError:
         return None
-    assert truth is not None
-    x = bsn.features(table.arrays(), skeleton, truth["target"]["class_id"], (cfg.recording.handtip_left, cfg.recording.handtip_right))
+    x = _features(cfg, arrays, skeleton, truth)
     st = skeleton.stamps_ns
     return st, x, int(np.argmin(np.abs(st - truth["grasp"]["stamp_ns"]))), int(np.argmin(np.abs(st - truth["release"]["stamp_ns"])))
 

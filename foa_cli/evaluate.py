@@ -106,25 +106,30 @@ def summarise(outcomes: list[Outcome]) -> list[dict[str, Any]]:
     return rows
 
 
-def markdown_table(rows: list[dict[str, Any]]) -> str:
-    """The report's rows as a Markdown table (report.md), for a README or a paper's notes."""
+TABLE_HEAD = ("scenario", "condition", "method", "n", "fail", "grasp med abs (s)", "grasp p90 (s)", "grasp ≤0.1 s",
+              "grasp ≤0.2 s", "grasp med signed (s)", "release med abs (s)", "release p90 (s)", "release ≤0.1 s",
+              "release ≤0.2 s", "release med signed (s)", "hand", "release pos (m)")
+
+
+def table_cells(row: dict[str, Any]) -> list[str]:
+    """One report row as the cells under TABLE_HEAD: seconds and metres to 3 places, shares in percent."""
     def num(v: Optional[float]) -> str:
         return "—" if v is None else f"{v:.3f}"
 
     def pct(v: Optional[float]) -> str:
         return "—" if v is None else f"{100 * v:.0f}%"
 
-    head = ("scenario", "condition", "method", "n", "fail", "grasp med abs (s)", "grasp p90 (s)", "grasp ≤0.1 s",
-            "grasp ≤0.2 s", "grasp med signed (s)", "release med abs (s)", "release p90 (s)", "release ≤0.1 s",
-            "release ≤0.2 s", "release med signed (s)", "hand", "release pos (m)")
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in rows:
-        cells = [r["scenario"], r["condition"], r["method"], str(r["recordings"]), str(r["failures"])]
-        for key in ("grasp", "release"):
-            cells += [num(r[f"{key}_median_abs_s"]), num(r[f"{key}_p90_abs_s"]), pct(r[f"{key}_within_0.1"]),
-                      pct(r[f"{key}_within_0.2"]), num(r[f"{key}_median_signed_s"])]
-        cells += [pct(r["hand_accuracy"]), num(r["release_position_median_m"])]
-        lines.append("| " + " | ".join(cells) + " |")
+    cells = [row["scenario"], row["condition"], row["method"], str(row["recordings"]), str(row["failures"])]
+    for key in ("grasp", "release"):
+        cells += [num(row[f"{key}_median_abs_s"]), num(row[f"{key}_p90_abs_s"]), pct(row[f"{key}_within_0.1"]),
+                  pct(row[f"{key}_within_0.2"]), num(row[f"{key}_median_signed_s"])]
+    return cells + [pct(row["hand_accuracy"]), num(row["release_position_median_m"])]
+
+
+def markdown_table(rows: list[dict[str, Any]]) -> str:
+    """The report's rows as a Markdown table (report.md), for a README or a paper's notes."""
+    lines = ["| " + " | ".join(TABLE_HEAD) + " |", "|" + "---|" * len(TABLE_HEAD)]
+    lines += ["| " + " | ".join(table_cells(r)) + " |" for r in rows]
     return "\n".join(lines) + "\n"
 
 

@@ -118,6 +118,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     rx, ry = cam.pixel_rays(u, v)
     rays = np.stack([rx, ry], axis=-1)
     detect = make_detector(detector, rec, cfg)
+    crops = detector == "ssd-coco" and cfg.select.ssd.hand_crops  # only ssd-coco looks around the hands
     skeleton = _optional_skeleton(rec)
     gap = int(cfg.recording.skeleton_max_gap_s * 1e9)
     rows: list[tuple[Any, ...]] = []
@@ -126,7 +127,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     for i, frame in enumerate(_frames(rec)):
         frames.append(frame.stamp_ns)
         env_T_cam = rec.to_env(frame.frame_id, frame.stamp_ns)
-        hands = _hands_px(rec, skeleton, frame, invert(env_T_cam)) if cfg.select.ssd.hand_crops else np.zeros((0, 2))
+        hands = _hands_px(rec, skeleton, frame, invert(env_T_cam)) if crops else np.zeros((0, 2))
         body = None
         if skeleton is not None:
             body = body_points(skeleton.pose_at(frame.stamp_ns, gap))

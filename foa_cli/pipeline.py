@@ -94,21 +94,22 @@ def _cached(path: Path, key: str, force: bool) -> Optional[dict[str, Any]]:
 
 
 SOURCE_JSON = "source.json"
-_OPEN: dict[tuple[str, Any], Recording] = {}
+_OPEN: dict[tuple[str, Any], tuple[Recording, str]] = {}  # (path, recording config) -> the Recording, its fingerprint
 
 
 def shared_recording(recording: Path, cfg: Config) -> Recording:
-    """One Recording per path and recording config in this process: stages share what it has read."""
+    """One Recording per path and recording config in this process: stages share what it has read.
+
+    A file changed on disk since (another fingerprint) is opened afresh.
+    """
     key = (str(Path(recording).resolve()), cfg.recording)
-    rec = _OPEN.get(key)
-    if rec is None or rec.fingerprint() != _FINGERPRINTS.get(key):
-        _OPEN.clear()
-        rec = _OPEN[key] = Recording(recording, cfg.recording)
-        _FINGERPRINTS[key] = rec.fingerprint()
+    held = _OPEN.get(key)
+    if held is not None and held[0].fingerprint() == held[1]:
+        return held[0]
+    _OPEN.clear()
+    rec = Recording(recording, cfg.recording)
+    _OPEN[key] = (rec, rec.fingerprint())
     return rec
-
-
-_FINGERPRINTS: dict[tuple[str, Any], str] = {}
 
 
 def _note_source(rec: Recording, out: Path) -> None:

@@ -19,6 +19,12 @@ CONFORMANCE = SHARED / "fixtures" / "mcap-conformance"
 ROSBAG2 = SHARED / "fixtures" / "rosbag2"
 SAMPLES = ROOT / "recordings"
 
+# The workplace's shared fixtures (MCAP conformance suite, rosbag2 bags, ALFRED goals) stand beside the
+# checkout, or where FOA_SHARED says. A clone elsewhere has none: their tests are skipped, saying why.
+needs_shared = pytest.mark.skipif(
+    not SHARED.is_dir(),
+    reason=f"no shared fixtures at {SHARED}: set FOA_SHARED to the folder holding fixtures/ and instructions/")
+
 
 @pytest.fixture(scope="session")
 def cfg() -> Config:

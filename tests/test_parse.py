@@ -14,7 +14,7 @@ from foa_cli.errors import ParserError
 from foa_cli.nlp import SpacyBackend, StanzaBackend, load_backend, stanza_available
 from foa_cli.parse import LanguageParser
 from foa_cli.parse_bench import load_alfred, load_tsv, score
-from tests.conftest import ROOT, SAMPLES, SHARED
+from tests.conftest import ROOT, SAMPLES, SHARED, needs_shared
 from tests.test_cli import run
 
 ALFRED = SHARED / "instructions" / "alfred_valid_seen_goals.jsonl"
@@ -99,6 +99,7 @@ def test_accuracy_on_our_labelled_set(lp: LanguageParser) -> None:
     assert result.accuracy("verbs") >= 0.95, result.misses
 
 
+@needs_shared
 def test_accuracy_on_alfred(lp: LanguageParser) -> None:
     items = load_alfred(ALFRED)
     assert len(items) == 555

@@ -1,10 +1,11 @@
 """Raw MCAP access: the only module of foa that imports ``mcap``.
 
 Files are read streaming, never whole. A file with a complete summary and
-chunk indexes is read through the seeking reader, which skips the chunks that
-hold none of the wanted topics; any other file (no summary, no index, a
-summary the seeking reader cannot use) through the streaming reader, which
-takes every valid MCAP file.
+chunk indexes is read chunk by chunk from its index, in the order of mcap's
+SeekingReader, skipping the chunks that hold none of the wanted topics and
+decompressing the next ones in threads; any other file (no summary, no
+index, a summary the seeking reader cannot use) through mcap's streaming
+reader, which takes every valid MCAP file.
 """
 
 from __future__ import annotations

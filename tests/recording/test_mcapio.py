@@ -10,7 +10,7 @@ from mcap.stream_reader import StreamReader
 
 from foa_cli.errors import RecordingError, TruncatedRecordingError
 from foa_cli.recording import mcapio
-from tests.conftest import CONFORMANCE, ROSBAG2, SAMPLES
+from tests.conftest import CONFORMANCE, ROSBAG2, SAMPLES, needs_shared
 
 CONFORMANCE_FILES = sorted(CONFORMANCE.rglob("*.mcap"))
 ROSBAG2_FILES = sorted(ROSBAG2.rglob("*.mcap"))
@@ -25,6 +25,7 @@ def _streaming_counts(path: Path) -> dict[int, int]:
     return counts
 
 
+@needs_shared
 def test_fixtures_are_present() -> None:
     assert CONFORMANCE.is_dir(), f"MCAP conformance fixtures not found at {CONFORMANCE}; set FOA_SHARED"
     assert len(CONFORMANCE_FILES) == 416
@@ -91,6 +92,7 @@ def test_bit_flip_in_a_chunk_is_a_clear_error(tmp_path: Path) -> None:
         list(mcapio.iter_messages(bad, None))
 
 
+@needs_shared
 def test_decoder_counts_what_it_cannot_decode() -> None:
     bag = ROSBAG2 / "rosbag2_cpp/test/rosbag2_cpp/bags/topics_and_services.mcap"
     decoder = mcapio.Ros2Decoder()
