@@ -87,7 +87,14 @@ parse:
 
 select:
   detector: auto               # (str) auto | recorded | ssd-coco | onnx; auto takes the recording's /detections, else ssd-coco
-  min_score: 0.3               # (float) detections scoring less are ignored
+  min_score: 0.3               # (float) detections scoring less are ignored, except the target's weak ones below
+  # Hysteresis over the target's detections (as ByteTrack keeps low-score boxes that continue a track):
+  # a target-class detection scoring from weak_score up to min_score counts when it lies within weak_radius_m
+  # of a counted target detection at most weak_gap_s away in time, chained forwards and backwards.
+  # A detector's score flickers on an object it sees every frame; this keeps the object where it was seen.
+  weak_score: 0.1              # (float) set it to min_score to count confident detections only
+  weak_radius_m: 0.1           # (float)
+  weak_gap_s: 1.0              # (float)
   voxel_size_m: 0.15           # (float) voxel edge (paper III-B-2); index = floor(position / size) in the environment frame
   detection_tolerance_s: 0.05  # (float) a recorded detection belongs to the colour frame nearest in stamp, within this
   depth_band_m: 0.06           # (float) object points lie within this of the object's depth, or of half its size when larger
@@ -102,6 +109,10 @@ select:
              fridge: refrigerator, water bottle: bottle, wine bottle: bottle, spray bottle: bottle,
              mustard bottle: bottle, television: tv, phone: cell phone, remote control: remote, sofa: couch,
              table: dining table, plant: potted plant, microwave oven: microwave, doughnut: donut}
+  # Classes a detector mistakes the target's class for (COCO SSD calls the photographed apple a sports ball, a kite or a mouse):
+  # their detections count as the target only by the hysteresis above, never on their own.
+  confusions: {apple: [sports ball, kite, orange, donut, mouse], orange: [sports ball, apple], cup: [vase, wine glass],
+               bottle: [vase]}
   ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
     input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
     input_height: 540           # (int)

@@ -41,7 +41,8 @@ def _nearest(points: np.ndarray, tips: np.ndarray) -> np.ndarray:
     return np.minimum(np.nanmin(d, axis=1), 2.0)
 
 
-def features(arrays: dict[str, Any], skeleton: Skeleton, target_class: str, handtips: tuple[int, int]) -> np.ndarray:
+def features(arrays: dict[str, Any], skeleton: Skeleton, target_class: str, handtips: tuple[int, int],
+             min_score: float = 0.0) -> np.ndarray:
     """Per-step features from detections.npz arrays and the skeleton (T x FEATURES)."""
     st = skeleton.stamps_ns
     secs = (st - st[0]) / 1e9
@@ -56,7 +57,7 @@ def features(arrays: dict[str, Any], skeleton: Skeleton, target_class: str, hand
         v = np.gradient(p, secs, axis=0) if len(secs) > 1 else np.zeros_like(p)
         cols += [np.linalg.norm(v, axis=1), p[:, 2]]
     frames = arrays["frame_stamp_ns"]
-    has = np.all(np.isfinite(arrays["xyz"]), axis=1)
+    has = np.all(np.isfinite(arrays["xyz"]), axis=1) & (arrays["score"] >= min_score)
     frame_of = np.clip(np.searchsorted(frames, st), 0, max(len(frames) - 1, 0))
     per_frame_all, per_frame_target, counts, motion = [], [], np.zeros(len(frames)), np.zeros(len(frames))
     prev = None

@@ -86,6 +86,9 @@ class OnnxConfig:
 class SelectConfig:
     detector: str
     min_score: float
+    weak_score: float
+    weak_radius_m: float
+    weak_gap_s: float
     voxel_size_m: float
     detection_tolerance_s: float
     depth_band_m: float
@@ -96,6 +99,7 @@ class SelectConfig:
     color_black_value: float
     color_white_value: float
     synonyms: dict[str, str]
+    confusions: dict[str, tuple[str, ...]]
     ssd: SsdConfig
     onnx: OnnxConfig
 
@@ -251,15 +255,20 @@ def _check_ranges(cfg: Config) -> None:
         if value not in allowed:
             raise ConfigError(f"config key {key}: expected one of {', '.join(allowed)}, got {value!r}")
     positive: dict[str, float] = {"select.voxel_size_m": cfg.select.voxel_size_m, "detect.max_hand_distance_m": cfg.detect.max_hand_distance_m,
-                "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.depth_band_m": cfg.select.depth_band_m}
+                "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.depth_band_m": cfg.select.depth_band_m,
+                "select.weak_radius_m": cfg.select.weak_radius_m, "select.weak_gap_s": cfg.select.weak_gap_s}
     for key, number in positive.items():
         if not number > 0:
             raise ConfigError(f"config key {key} must be > 0, got {number}")
     bounded: dict[str, float] = {"detect.existence_threshold": cfg.detect.existence_threshold,
-                       "detect.window_fraction": cfg.detect.window_fraction, "select.min_score": cfg.select.min_score}
+                       "detect.window_fraction": cfg.detect.window_fraction, "select.min_score": cfg.select.min_score,
+                       "select.weak_score": cfg.select.weak_score}
     for key, number in bounded.items():
         if not 0 <= number <= 1:
             raise ConfigError(f"config key {key} must be within 0..1, got {number}")
+    if cfg.select.weak_score > cfg.select.min_score:
+        raise ConfigError(f"config key select.weak_score ({cfg.select.weak_score}) must not exceed select.min_score "
+                          f"({cfg.select.min_score}); set it equal to turn the weak detections off")
     for key in ("handtip_left", "handtip_right"):
         if not 0 <= getattr(rec, key) < 32:
             raise ConfigError(f"config key recording.{key} must be a joint index 0..31")

@@ -63,7 +63,8 @@ def _measured(cfg: Config, rec_path: Path, out: Path) -> tuple[dict[str, Any], S
 
 def _features(cfg: Config, arrays: dict[str, Any], skeleton: Skeleton, truth: dict[str, Any]) -> np.ndarray:
     """The BSN baseline's per-step features, with the target's class (as the paper gave BSN)."""
-    return bsn.features(arrays, skeleton, truth["target"]["class_id"], (cfg.recording.handtip_left, cfg.recording.handtip_right))
+    return bsn.features(arrays, skeleton, truth["target"]["class_id"], (cfg.recording.handtip_left, cfg.recording.handtip_right),
+                        cfg.select.min_score)
 
 
 def _recordings(data: Path, condition: Optional[str] = None) -> list[Path]:

@@ -60,7 +60,7 @@ def outcome(rec: str, truth: dict[str, Any], method: str, grasp: Optional[dict[s
 
 def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]:
     """The grasp-release detector over every detected object with a 3D position (no FoA filter)."""
-    every = np.all(np.isfinite(arrays["xyz"]), axis=1)
+    every = np.all(np.isfinite(arrays["xyz"]), axis=1) & (arrays["score"] >= cfg.select.min_score)
     keep = (every[arrays["occ_det"]]) & (arrays["occ_count"] >= cfg.detect.min_voxel_points)
     index = np.full(len(every), -1, dtype=np.int64)
     index[np.flatnonzero(every)] = np.arange(int(every.sum()))

@@ -73,6 +73,11 @@ def _recorded(rec: Recording, cfg: Config) -> Callable[[Frame, NDArray[np.float6
     return at
 
 
+def floor_score(cfg: Config) -> float:
+    """The lowest score kept in detections.npz: the target's weak detections may count (select.weak_score)."""
+    return min(cfg.select.min_score, cfg.select.weak_score)
+
+
 def make_detector(name: str, rec: Recording, cfg: Config) -> Callable[[Frame, NDArray[np.float64]], list[Box]]:
     """A function from a frame (and the hands' pixels) to its boxes."""
     if name == "recorded":
@@ -80,12 +85,12 @@ def make_detector(name: str, rec: Recording, cfg: Config) -> Callable[[Frame, ND
     if name == "ssd-coco":
         from foa_cli.detectors.ssd import SsdCoco
 
-        ssd = SsdCoco(cfg.select.ssd, cfg.select.min_score)
+        ssd = SsdCoco(cfg.select.ssd, floor_score(cfg))
         return lambda frame, hands: ssd.detect(frame.colour, hands)
     if name == "onnx":
         from foa_cli.detectors.onnx import OnnxDetector
 
-        onnx = OnnxDetector(cfg.select.onnx, cfg.select.min_score)
+        onnx = OnnxDetector(cfg.select.onnx, floor_score(cfg))
         return lambda frame, hands: onnx.detect(frame.colour)
     raise DetectionError(f"unknown detector {name!r}; use recorded, ssd-coco or onnx")
 
@@ -121,6 +126,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     crops = detector == "ssd-coco" and cfg.select.ssd.hand_crops  # only ssd-coco looks around the hands
     skeleton = _optional_skeleton(rec)
     gap = int(cfg.recording.skeleton_max_gap_s * 1e9)
+    floor = floor_score(cfg)
     rows: list[tuple[Any, ...]] = []
     occ: list[tuple[int, Any, Any, Any]] = []
     frames: list[int] = []
@@ -132,7 +138,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
         if skeleton is not None:
             body = body_points(skeleton.pose_at(frame.stamp_ns, gap))
         for box in detect(frame, hands):
-            if box.score < cfg.select.min_score:
+            if box.score < floor:
                 continue
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
                         float(cam.k[0, 0]), cfg.select, body)

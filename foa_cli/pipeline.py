@@ -133,12 +133,21 @@ def _t(rec: Recording, stamp: int) -> float:
 
 
 # -- select ------------------------------------------------------------------------------------
+# select settings that do not change what is detected and measured, only what the FoA keeps
+_FOA_ONLY = ("synonyms", "detector", "confusions", "weak_radius_m", "weak_gap_s")
+
+
+def detections_key(rec: Recording, cfg: Config, detector: str) -> str:
+    """What detections.npz depends on: the recording, the detector and the measurement settings."""
+    sel = {k: v for k, v in dataclasses.asdict(cfg.select).items() if k not in _FOA_ONLY}
+    return artifacts.digest("detections", __version__, rec.fingerprint(), detector, dataclasses.asdict(cfg.recording), sel)
+
+
 def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], out: Path, force: bool,
                         progress: Progress = None) -> tuple[DetectionTable, dict[str, Any], str]:
     """detections.npz: every detection measured, cached by recording and detector."""
     name = detector_name(cfg, rec, detector)
-    sel = {k: v for k, v in dataclasses.asdict(cfg.select).items() if k not in ("synonyms", "detector")}
-    key = artifacts.digest("detections", __version__, rec.fingerprint(), name, dataclasses.asdict(cfg.recording), sel)
+    key = detections_key(rec, cfg, name)
     path = artifacts.stage_dir(out, rec.name) / artifacts.DETECTIONS_NPZ
     cached = _cached(path, key, force)
     if cached is not None:
@@ -170,12 +179,11 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
     if target_class is None:
         raise NoTargetError(f"{recording}: the detector ({det_name}) has no class for {target.name!r}; "
                             f"add a synonym with --set select.synonyms.{target.name.replace(' ', '_')}=CLASS (classes: {', '.join(classes[:30])})")
-    has_3d = np.all(np.isfinite(table.xyz), axis=1)
-    sel = select_target(table.class_id, table.color, table.xyz, has_3d, target, target_class, cfg.select.voxel_size_m)
+    sel = select_target(table, target, target_class, cfg.select)
     _require_target(recording, target, target_class, table, sel)
-    doc = _select_summary(rec, table, sel, target, det_meta, key)
+    doc = _select_summary(rec, table, sel, target, det_meta, key, cfg.select.min_score)
     arrays = {**table.arrays(), "t": rec.t(table.stamp_ns), "voxel": sel.voxel, "name_mask": sel.name_mask,
-              "color_mask": sel.color_mask, "target_mask": sel.target_mask}
+              "color_mask": sel.color_mask, "target_mask": sel.target_mask, "kept": sel.kept}
     artifacts.write_npz(artifacts.stage_dir(out, rec.name) / artifacts.SELECT_NPZ, arrays)
     artifacts.write_json(path, "foa.select/v1", doc)
     return {"schema": "foa.select/v1", **doc}
@@ -201,16 +209,18 @@ def _require_target(recording: Path, target: Target, klass: str, table: Detectio
                             f"(the {klass}s seen: {colours}); check the colour said")
 
 
-def _select_summary(rec: Recording, table: DetectionTable, sel: Any, target: Target, det_meta: dict[str, Any], key: str) -> dict[str, Any]:
+def _select_summary(rec: Recording, table: DetectionTable, sel: Any, target: Target, det_meta: dict[str, Any], key: str,
+                    min_score: float) -> dict[str, Any]:
     voxels: dict[tuple[int, ...], list[int]] = {}
     for i in np.flatnonzero(sel.target_mask):
         voxels.setdefault(tuple(int(x) for x in sel.voxel[i]), []).append(int(i))
     return {
         "foa_version": __version__, "inputs_sha256": key, "recording": rec.name, "frame": rec.env_frame,
         "detector": det_meta["detector"], "target": target.to_dict(), "target_class": sel.target_class,
-        "frames": int(len(table.frame_stamp_ns)), "detections": int(len(table.stamp_ns)),
-        "classes": dict(sorted(Counter(table.class_id.tolist()).items())),
+        "frames": int(len(table.frame_stamp_ns)), "detections": int(sel.kept.sum()),
+        "classes": dict(sorted(Counter(table.class_id[sel.kept].tolist()).items())),
         "name_foa": int(sel.name_mask.sum()), "attribute_foa": int(sel.target_mask.sum()),
+        "weak_counted": int((sel.target_mask & (table.score < min_score)).sum()),
         "voxels": [{"voxel": list(v), "detections": len(ix),
                     "position": [round(float(x), 4) for x in np.median(table.xyz[ix], axis=0)]}
                    for v, ix in sorted(voxels.items())],

@@ -31,7 +31,7 @@ def _save(fig: Any, path: Path) -> None:
 def positions_figure(sel: dict[str, Any], doc: dict[str, Any], path: Path, voxel: float) -> None:
     """Fig. 3: every detected position (grey, by class) against the target's (black), top view and side view."""
     xyz, target = sel["xyz"], sel["target_mask"]
-    ok = np.all(np.isfinite(xyz), axis=1)
+    ok = np.all(np.isfinite(xyz), axis=1) & sel.get("kept", np.ones(len(xyz), bool))
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
     for ax, (i, j, label) in zip(axes, ((0, 1, "y"), (0, 2, "z"))):
         for klass in sorted(set(sel["class_id"][ok & ~target].tolist())):

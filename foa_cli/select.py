@@ -9,7 +9,7 @@ detections, which are mapped to voxels.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Optional, Protocol
 
 import cv2
 import numpy as np
@@ -210,20 +210,73 @@ def color_mask(colors: NDArray[np.str_], wanted: Optional[object]) -> NDArray[np
     return np.isin(colors, allowed)
 
 
+class DetectionLike(Protocol):
+    """The columns of measure.DetectionTable that the FoA reads."""
+
+    stamp_ns: NDArray[np.int64]
+    class_id: NDArray[np.str_]
+    score: NDArray[np.float64]
+    color: NDArray[np.str_]
+    xyz: Array
+
+
 @dataclass(frozen=True)
 class Selection:
     """The target-object-location FoA: which detections are the target, and their voxels."""
 
     target_class: str
-    name_mask: NDArray[np.bool_]
+    name_mask: NDArray[np.bool_]  # the target's class, confident or counted by hysteresis
     color_mask: NDArray[np.bool_]
     target_mask: NDArray[np.bool_]
+    kept: NDArray[np.bool_]  # confident detections of every class, and the target's counted weak ones
     voxel: NDArray[np.int64]  # N x 3, of each detection's mean position
 
 
-def select_target(class_ids: NDArray[np.str_], colors: NDArray[np.str_], xyz: Array, has_3d: NDArray[np.bool_],
-                  target: Target, target_class: str, voxel_size: float) -> Selection:
-    """Filter by the target-name FoA, then the attribute FoA (paper Fig. 3 b)."""
-    names = class_ids == target_class
-    colours = color_mask(colors, target.attributes.get("color"))
-    return Selection(target_class, names, colours, names & colours & has_3d, voxel_of(xyz, voxel_size))
+def hysteresis(stamp_ns: NDArray[np.int64], xyz: Array, strong: NDArray[np.bool_], weak: NDArray[np.bool_],
+               radius: float, gap_ns: int) -> NDArray[np.bool_]:
+    """Strong detections, and the weak ones that continue them (as ByteTrack keeps low-score boxes on a track).
+
+    A weak detection counts when it lies within ``radius`` of a counted one at
+    most ``gap_ns`` away in time; counting is chained forwards and backwards in
+    time until nothing changes, so a weak run that touches a strong detection
+    at either end counts whole.
+    """
+    counted = strong.copy()
+    if not (weak & ~strong).any() or not strong.any():
+        return counted
+    idx = np.flatnonzero(strong | weak)
+    order = idx[np.argsort(stamp_ns[idx], kind="stable")]
+    changed = True
+    while changed:
+        changed = False
+        for seq in (order, order[::-1]):
+            recent: list[int] = []  # counted detections within gap_ns of the current one, oldest first
+            for i in seq:
+                recent = [j for j in recent if abs(int(stamp_ns[i]) - int(stamp_ns[j])) <= gap_ns]
+                if not counted[i] and recent and float(np.min(np.linalg.norm(xyz[recent] - xyz[i], axis=1))) <= radius:
+                    counted[i] = changed = True
+                if counted[i]:
+                    recent.append(int(i))
+    return counted
+
+
+def select_target(table: DetectionLike, target: Target, target_class: str, cfg: SelectConfig) -> Selection:
+    """Filter by the target-name FoA, then the attribute FoA (paper Fig. 3 b).
+
+    Detections of the target's class scoring at least ``cfg.min_score`` are
+    confident. The target's weaker detections (down to ``cfg.weak_score``), and
+    those of the classes the detector mistakes it for (``cfg.confusions``, at
+    any score from ``cfg.weak_score``), count by hysteresis: only where they
+    continue the confident ones.
+    """
+    has_3d = np.all(np.isfinite(table.xyz), axis=1)
+    confident = table.score >= cfg.min_score
+    names = table.class_id == target_class
+    confused = np.isin(table.class_id, list(cfg.confusions.get(target_class, ())))
+    colours = color_mask(table.color, target.attributes.get("color"))
+    candidate = colours & has_3d & (table.score >= cfg.weak_score)
+    weak = candidate & ((names & ~confident) | confused)
+    target_mask = hysteresis(table.stamp_ns, table.xyz, candidate & names & confident, weak,
+                             cfg.weak_radius_m, int(round(cfg.weak_gap_s * 1e9)))
+    return Selection(target_class, (names & confident) | target_mask, colours, target_mask,
+                     confident | target_mask, voxel_of(table.xyz, cfg.voxel_size_m))

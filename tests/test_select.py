@@ -1,0 +1,85 @@
+"""The object selector's FoA on constructed detections: name, colour, and the hysteresis over weak scores."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pytest
+
+from foa_cli.config import ConfigError, load_config
+from foa_cli.parse import Target
+from foa_cli.select import hysteresis, match_class, select_target
+
+S = 1_000_000_000
+
+
+@dataclass
+class Table:
+    stamp_ns: np.ndarray
+    class_id: np.ndarray
+    score: np.ndarray
+    color: np.ndarray
+    xyz: np.ndarray
+
+
+def _table(rows: list[tuple[float, str, float, str, tuple[float, float, float]]]) -> Table:
+    return Table(np.array([int(t * S) for t, *_ in rows], dtype=np.int64), np.array([r[1] for r in rows]),
+                 np.array([r[2] for r in rows]), np.array([r[3] for r in rows]), np.array([r[4] for r in rows], dtype=float))
+
+
+A, B, FAR = (1.0, 0.0, 0.8), (1.0, 0.5, 0.8), (0.4, -0.6, 0.8)
+
+
+def _apple_scene() -> Table:
+    """A red apple seen confidently at A, carried to B, where the detector's score drops below min_score."""
+    rows = [(t / 5, "apple", 0.5, "red", A) for t in range(10)]
+    rows += [(2.0 + k / 5, "apple", 0.6, "red", (1.0, 0.1 * k, 0.8)) for k in range(1, 5)]
+    rows += [(3.0 + t / 5, "apple", 0.15, "red", B) for t in range(10)]  # weak, continuing the carry
+    rows += [(t / 5, "apple", 0.2, "red", FAR) for t in range(20)]  # weak, never confident: a ghost
+    rows += [(1.0, "apple", 0.9, "green", B)]  # another colour
+    rows += [(t / 5, "person", 0.15, "blue", (1.5, 0.0, 1.0)) for t in range(20)]  # weak, another class
+    return _table(rows)
+
+
+def test_weak_detections_that_continue_the_target_count() -> None:
+    cfg = load_config().select
+    table = _apple_scene()
+    sel = select_target(table, Target("apple", {"color": "red"}), "apple", cfg)
+    at_b = np.all(table.xyz == B, axis=1) & (table.color == "red")
+    assert sel.target_mask[at_b].all()  # the weak run at B continues the confident carry
+    at_far = np.all(table.xyz == FAR, axis=1)
+    assert not sel.target_mask[at_far].any()  # a weak object never seen confidently is not the target
+    assert not sel.target_mask[table.color == "green"].any()
+    assert not sel.kept[table.class_id == "person"].any()  # other classes keep the confident threshold
+    assert sel.kept[(table.class_id == "apple") & (table.score >= cfg.min_score)].all()
+
+
+def test_weak_score_equal_to_min_score_counts_confident_detections_only() -> None:
+    cfg = replace(load_config().select, weak_score=0.3)
+    table = _apple_scene()
+    sel = select_target(table, Target("apple", {"color": "red"}), "apple", cfg)
+    assert np.array_equal(sel.target_mask, (table.class_id == "apple") & (table.color == "red") & (table.score >= 0.3))
+
+
+def test_hysteresis_chains_both_ways_and_respects_the_gap() -> None:
+    stamps = np.array([0, 1, 2, 3, 4, 10, 11], dtype=np.int64) * S // 2
+    xyz = np.array([[0, 0, 0], [0.05, 0, 0], [0.1, 0, 0], [0.15, 0, 0], [0.2, 0, 0], [0.2, 0, 0], [0.2, 0, 0]], float)
+    strong = np.array([False, False, True, False, False, False, False])
+    weak = ~strong
+    counted = hysteresis(stamps, xyz, strong, weak, radius=0.06, gap_ns=S)
+    # 0..4 chain to the strong one at 2 in both directions; 10 and 11 are 3 s after the last counted one.
+    assert counted.tolist() == [True, True, True, True, True, False, False]
+    assert hysteresis(stamps, xyz, strong, weak, radius=0.01, gap_ns=S).tolist() == strong.tolist()
+
+
+def test_weak_score_above_min_score_is_refused() -> None:
+    with pytest.raises(ConfigError, match="weak_score"):
+        load_config(None, ("select.weak_score=0.5",))
+
+
+@pytest.mark.parametrize(("name", "klass"), [("mug", "cup"), ("coffee mug", "cup"), ("fridge", "refrigerator"),
+                                             ("apples", "apple"), ("red cup", "cup"), ("spaceship", None)])
+def test_names_match_classes_through_synonyms(name: str, klass: str) -> None:
+    classes = ["apple", "cup", "refrigerator", "person"]
+    assert match_class(Target(name, {}), classes, load_config().select.synonyms) == klass
