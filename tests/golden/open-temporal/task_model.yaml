@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 075fbb107efd8fad
+inputs_sha256: 19b65619235e0065
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

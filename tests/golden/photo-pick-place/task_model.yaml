@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 8e2a07e1000bf0a0
+inputs_sha256: 2fa958698e5680a9
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -32,9 +32,9 @@ tasks:
     - 3
     - 5
     position:
-    - 0.7689
-    - 0.4619
-    - 0.8399
+    - 0.7829
+    - 0.4573
+    - 0.8314
   waypoints:
   - - 1.0905
     - -0.0998

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 0e3cd5fa502d9d3d
+inputs_sha256: 11556a05356e9997
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
