@@ -92,7 +92,7 @@ select:
   # a target-class detection scoring from weak_score up to min_score counts when it lies within weak_radius_m
   # of a counted target detection at most weak_gap_s away in time, chained forwards and backwards.
   # A detector's score flickers on an object it sees every frame; this keeps the object where it was seen.
-  weak_score: 0.1              # (float) set it to min_score to count confident detections only
+  weak_score: 0.1              # (float) min_score here and confusions: {} count confident detections only
   weak_radius_m: 0.1           # (float)
   weak_gap_s: 1.0              # (float)
   voxel_size_m: 0.15           # (float) voxel edge (paper III-B-2); index = floor(position / size) in the environment frame
