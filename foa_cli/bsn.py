@@ -42,8 +42,8 @@ def _nearest(points: np.ndarray, tips: np.ndarray) -> np.ndarray:
 
 
 def features(arrays: dict[str, Any], skeleton: Skeleton, target_class: str, handtips: tuple[int, int],
-             min_score: float = 0.0) -> np.ndarray:
-    """Per-step features from detections.npz arrays and the skeleton (T x FEATURES)."""
+             min_score: float) -> np.ndarray:
+    """Per-step features from detections.npz arrays and the skeleton (T x FEATURES), detections from ``min_score``."""
     st = skeleton.stamps_ns
     secs = (st - st[0]) / 1e9
     cols = []

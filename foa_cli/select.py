@@ -225,7 +225,7 @@ class Selection:
     """The target-object-location FoA: which detections are the target, and their voxels."""
 
     target_class: str
-    name_mask: NDArray[np.bool_]  # the target's class, confident or counted by hysteresis
+    name_mask: NDArray[np.bool_]  # the target's class when confident, and every detection counted by hysteresis
     color_mask: NDArray[np.bool_]
     target_mask: NDArray[np.bool_]
     kept: NDArray[np.bool_]  # confident detections of every class, and the target's counted weak ones

@@ -55,6 +55,20 @@ def test_weak_detections_that_continue_the_target_count() -> None:
     assert sel.kept[(table.class_id == "apple") & (table.score >= cfg.min_score)].all()
 
 
+def test_a_mistaken_class_counts_only_where_it_continues_the_target() -> None:
+    cfg = load_config().select
+    assert "kite" in cfg.confusions["apple"]
+    rows = [(t / 5, "apple", 0.5, "red", A) for t in range(10)]
+    rows += [(2.0 + t / 5, "kite", 0.4, "red", A) for t in range(10)]  # the same apple, called a kite
+    rows += [(t / 5, "kite", 0.9, "red", FAR) for t in range(10)]  # a kite of its own, never called an apple
+    table = _table(rows)
+    sel = select_target(table, Target("apple", {"color": "red"}), "apple", cfg)
+    kites = table.class_id == "kite"
+    assert sel.target_mask[kites & np.all(table.xyz == A, axis=1)].all()
+    assert not sel.target_mask[kites & np.all(table.xyz == FAR, axis=1)].any()
+    assert sel.kept[kites].all()  # confident kites stay kites for everything else
+
+
 def test_weak_score_equal_to_min_score_counts_confident_detections_only() -> None:
     cfg = replace(load_config().select, weak_score=0.3)
     table = _apple_scene()
