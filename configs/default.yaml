@@ -99,6 +99,7 @@ select:
   detection_tolerance_s: 0.05  # (float) a recorded detection belongs to the colour frame nearest in stamp, within this
   depth_band_m: 0.06           # (float) object points lie within this of the object's depth, or of half its size when larger
   min_points: 12               # (int) a detection with fewer valid depth points has no 3D position
+  large_object_m: 1.0          # (float) a box this wide (m) or more may cut its object: a colour commoner inside than in the ring is the object's
   body_radius_m: 0.08          # (float) depth points this near the demonstrator's bones are the demonstrator, not the object
   background_ring_px: 6        # (int) width of the ring around a box whose colour is taken as the background's
   color_min_saturation: 0.25   # (float) HSV saturation below which a pixel votes black, white or none, not a hue
@@ -116,6 +117,12 @@ select:
   ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
     input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
     input_height: 540           # (int)
+    # A second whole-frame pass at the network's training size (300x300, aspect squashed), for objects too
+    # large for the native-resolution pass: a fridge a metre or two away fills half the frame, and only at
+    # 300x300 did SSD call a drawn one a refrigerator (0.6-0.95, door closed to open; nothing at 960x540).
+    # It costs a sixth of the first pass. 0 turns it off.
+    coarse_width: 300           # (int)
+    coarse_height: 300          # (int)
     hand_crops: false           # (bool) also run on native-resolution crops around the projected hand tips, and merge
     crop_px: 300                # (int) side of a hand crop, colour pixels
     nms_iou: 0.5                # (float) boxes of one class overlapping more than this are merged

@@ -68,6 +68,8 @@ class ParseConfig:
 class SsdConfig:
     input_width: int
     input_height: int
+    coarse_width: int
+    coarse_height: int
     hand_crops: bool
     crop_px: int
     nms_iou: float
@@ -93,6 +95,7 @@ class SelectConfig:
     detection_tolerance_s: float
     depth_band_m: float
     min_points: int
+    large_object_m: float
     body_radius_m: float
     background_ring_px: int
     color_min_saturation: float

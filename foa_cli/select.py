@@ -67,15 +67,26 @@ def box_bounds(box: Array, width: int, height: int, margin: int = 0) -> tuple[in
     return x0, y0, x1, y1
 
 
-def _background(hsv: NDArray[np.uint8], inner: tuple[int, int, int, int], outer: tuple[int, int, int, int]) -> NDArray[np.bool_]:
-    """Fine bins that the ring between ``inner`` and ``outer`` is made of (>= 2% of it)."""
+def _background(hsv: NDArray[np.uint8], inner: tuple[int, int, int, int], outer: tuple[int, int, int, int],
+                object_first: bool = False) -> NDArray[np.bool_]:
+    """Fine bins that the ring between ``inner`` and ``outer`` is made of (>= 2% of it).
+
+    With ``object_first``, a bin more common inside the box than in the ring is
+    the object's, not background: a large object's box can cut it, so that the
+    ring holds the object's own colours.
+    """
     x0, y0, x1, y1 = outer
     ring = np.ones((y1 - y0, x1 - x0), bool)
     ix0, iy0, ix1, iy1 = inner
     ring[iy0 - y0:iy1 - y0, ix0 - x0:ix1 - x0] = False
-    bins = _fine_bins(hsv[y0:y1, x0:x1][ring])
+    region = hsv[y0:y1, x0:x1]
+    bins = _fine_bins(region[ring])
     counts = np.bincount(bins, minlength=36 * 16)
-    return counts >= max(2, 0.02 * max(len(bins), 1))
+    out = counts >= max(2, 0.02 * max(len(bins), 1))
+    if object_first:
+        inside = np.bincount(_fine_bins(region[~ring]), minlength=36 * 16)
+        out &= inside / max(int((~ring).sum()), 1) <= counts / max(len(bins), 1)
+    return out
 
 
 def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], rays: Array, box: Array,
@@ -95,12 +106,8 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     x0, y0, x1, y1 = inner
     hsv = np.asarray(cv2.cvtColor(colour[outer[1]:outer[3], outer[0]:outer[2]], cv2.COLOR_BGR2HSV), dtype=np.uint8)
     shifted = (x0 - outer[0], y0 - outer[1], x1 - outer[0], y1 - outer[1])
-    bg = _background(hsv, shifted, (0, 0, hsv.shape[1], hsv.shape[0]))
-    box_hsv = hsv[shifted[1]:shifted[3], shifted[0]:shifted[2]]
-    fg = ~bg[_fine_bins(box_hsv)]
-    labels = pixel_labels(box_hsv, cfg)
-    in_band = np.zeros(fg.shape, bool)
-    points = np.zeros((0, 3))
+    seed, band = np.nan, 0.0
+    large = False
     if depth is not None:
         d = depth[y0:y1, x0:x1]
         valid = np.isfinite(d)
@@ -110,6 +117,15 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
             seed = float(np.nanmedian(centre)) if np.isfinite(centre).any() else float(np.nanmedian(d))
             size_m = max(w, h) / fx * seed
             band = max(cfg.depth_band_m, 0.5 * size_m)
+            large = size_m >= cfg.large_object_m
+    bg = _background(hsv, shifted, (0, 0, hsv.shape[1], hsv.shape[0]), large)
+    box_hsv = hsv[shifted[1]:shifted[3], shifted[0]:shifted[2]]
+    fg = ~bg[_fine_bins(box_hsv)]
+    labels = pixel_labels(box_hsv, cfg)
+    in_band = np.zeros(fg.shape, bool)
+    points = np.zeros((0, 3))
+    if depth is not None:
+        if np.isfinite(seed):
             in_band = valid & (np.abs(np.where(valid, d, 0) - seed) <= band)
             pick = in_band & fg
             if pick.sum() < cfg.min_points:

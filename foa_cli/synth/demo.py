@@ -39,6 +39,12 @@ APPLIANCES = {  # class -> (half extents x, y, z; standing on; spoken name)
     "microwave": ((0.18, 0.25, 0.15), TABLE_Z, "microwave"),
     "refrigerator": ((0.30, 0.30, 0.80), 0.0, "fridge"),  # stands on the floor beside the table
 }
+# With --photos, the open scenario's fridge has a drawn front (synth/fronts.py) and faces the camera from
+# beside the table: class -> (half extents, centre x, y, yaw; spoken name). A drawn microwave front was not
+# recognised (SSD-MobileNetV2 COCO: at most 0.33, in no pose reliably), so there is none.
+DRAWN_APPLIANCES = {"refrigerator": ((0.36, 0.34, 0.88), (2.0, -1.6, np.deg2rad(22.0)), "fridge")}
+WALL = (200, 205, 210)
+KITCHEN_WALL = (90, 110, 150)  # a warm wall: a white fridge against the default grey one was not recognised
 SHIRTS = ((90, 60, 50), (60, 60, 60), (40, 90, 120), (110, 110, 100))
 SKIN = (120, 150, 195)
 
@@ -100,17 +106,25 @@ class SceneObject:
 
 @dataclass
 class Appliance:
-    """A box with a door on its +y face, hinged at its camera-side edge."""
+    """A box with a door on its local +y face, hinged at its local -x edge, turned ``yaw`` about z."""
 
     ident: int
     class_id: str
     centre: Array
     half: Array
     max_angle: float
+    yaw: float = 0.0
+    handle_height: float = 0.1  # the handle's height above the centre, in half heights
+    drawn: bool = False  # its door and inside are pictures (synth/fronts.py)
+
+    @property
+    def rot(self) -> Array:
+        """world_R_box."""
+        return rotation_about(np.array([0, 0, 1.0]), self.yaw)
 
     @property
     def hinge(self) -> Array:
-        return np.array([self.centre[0] - self.half[0], self.centre[1] + self.half[1], self.centre[2]])
+        return self.centre + self.rot @ np.array([-self.half[0], self.half[1], 0.0])
 
     @property
     def width(self) -> float:
@@ -118,13 +132,13 @@ class Appliance:
 
     def handle(self, angle: float) -> Array:
         """The handle's position with the door open by ``angle`` radians."""
-        r = self.width - 0.05
-        offset = np.array([np.cos(angle) * r - np.sin(angle) * 0.04, np.sin(angle) * r + np.cos(angle) * 0.04, 0.0])
-        return self.hinge + offset + np.array([0, 0, 0.1 * self.half[2]])
+        rot = rotation_about(np.array([0, 0, 1.0]), self.yaw + angle)
+        offset = rot @ np.array([self.width - 0.05, 0.04, 0.0])
+        return self.hinge + offset + np.array([0, 0, self.handle_height * self.half[2]])
 
     def door(self, angle: float) -> tuple[Array, Array, Array]:
         """Door centre, half extents and world_R_door."""
-        rot = rotation_about(np.array([0, 0, 1.0]), angle)
+        rot = rotation_about(np.array([0, 0, 1.0]), self.yaw + angle)
         local = np.array([self.half[0], 0.015, 0.0])
         return self.hinge + rot @ local, np.array([self.half[0], 0.015, self.half[2] * 0.97]), rot
 
@@ -148,6 +162,7 @@ class Demo:
     carry: Track  # target centre (pick-place) or door angle in x (open), during contact
     shirt: tuple[int, int, int]
     bystander: Optional[Array] = None
+    wall: tuple[int, int, int] = WALL
 
     def object_centre(self, obj: SceneObject, t: float) -> Array:
         """Where an object's centre is at ``t``: the target moves with the hand."""
@@ -269,7 +284,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
     long recording where one manipulation is shown.
     """
     kinds = PHOTO_KINDS if photos else KINDS
-    camera_x = 0.45 if photos else 0.0  # where record.rig puts the head camera
+    camera_x = 0.45 if photos and scenario == "pick-place" else 0.0  # where record.rig puts the head camera
     rng = np.random.default_rng([seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition)])
     spatial = condition in ("spatial", "both")
     temporal = condition in ("temporal", "both")
@@ -280,6 +295,22 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         person = np.array([1.55, float(np.clip(target.position[1], -0.25, 0.25)) - (0.18 if hand == "right" else -0.18), 0.0])
         contact = target.centre + np.array([0.05, 0, 0.0])
         instruction = _instruction(rng, target, kinds)
+    elif photos:
+        # The drawn fridge beside the table, its front to the camera, the demonstrator standing at its handle
+        # side facing the camera, clear of the door's sweep; the door swings toward them.
+        klass = str(rng.choice(list(DRAWN_APPLIANCES)))
+        half, (x, y, yaw), spoken = DRAWN_APPLIANCES[klass]
+        centre = np.array([x + rng.uniform(-0.1, 0.1), y + rng.uniform(-0.1, 0.1), half[2]])
+        appliance = Appliance(1, klass, centre, np.array(half), float(rng.uniform(1.2, 1.6)),
+                              yaw + float(rng.uniform(-0.08, 0.08)), drawn=True)
+        target = None
+        objects = []
+        if spatial:
+            objects, _ = _pick_place_scene(rng, True, kinds)
+        handle = appliance.handle(0.0)
+        person = handle * np.array([1, 1, 0]) + (np.array([-0.14, 0.57, 0]) if hand == "left" else np.array([-0.1, 0.42, 0]))
+        contact = handle
+        instruction = [str(rng.choice(["Open the {}.", "Could you open the {}?", "Now I open the {}"])).format(spoken)]
     else:
         klass = str(rng.choice(list(APPLIANCES)))
         half, floor, spoken = APPLIANCES[klass]
@@ -295,6 +326,8 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         contact = handle
         instruction = [str(rng.choice(["Open the {}.", "Could you open the {}?", "Now I open the {}"])).format(spoken)]
     demo = _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x)
+    if appliance is not None and appliance.drawn:
+        demo.wall = KITCHEN_WALL
     if duration > demo.duration:
         _idle(rng, demo, duration)
     return demo

@@ -22,6 +22,7 @@ import numpy as np
 from foa_cli.geometry import Array, apply, invert, make_transform, matrix_to_quat, rotation_about
 from foa_cli.recording.writer import RecordingWriter, header
 from foa_cli.synth import demo as demo_mod
+from foa_cli.synth import fronts
 from foa_cli.synth.render import Buffers, Camera, Primitive, draw, empty_buffers, shade
 
 BASE_NS = 1_760_000_000_000_000_000
@@ -45,14 +46,28 @@ class SynthOptions:
     duration: float = 0.0  # seconds; a longer recording goes on with idle gestures after the task
 
 
-def rig(width: int, height: int, near: bool = False) -> dict[str, Array]:
-    """Camera poses and intrinsics: world_T_base, base_T_rgb, base_T_depth, K, D.
+# The head camera's views: position, pitch down and yaw (degrees).
+VIEWS = {
+    "table": ((0.0, 0.0, 1.5), 38.0, 0.0),
+    # nearer above the table, so that objects stand 80 to 150 px tall at 960x540, as a COCO detector needs
+    "near": ((0.45, 0.0, 1.32), 52.0, 0.0),
+    # turned toward the drawn fridge beside the table, which then fills half the frame's height
+    "fridge": ((0.0, 0.0, 1.5), 13.0, -28.0),
+}
 
-    ``near`` puts the head camera closer above the table, so that objects
-    stand 80 to 150 px tall at 960x540, as a COCO detector needs.
-    """
-    position, pitch = (np.array([0.45, 0.0, 1.32]), np.deg2rad(52.0)) if near else (np.array([0.0, 0.0, 1.5]), np.deg2rad(38.0))
-    world_T_base = make_transform(position, matrix_to_quat(rotation_about(np.array([0, 1.0, 0]), pitch)))
+
+def view_of(scenario: str, photos: bool) -> str:
+    """The view a recording is made from."""
+    if not photos:
+        return "table"
+    return "near" if scenario == "pick-place" else "fridge"
+
+
+def rig(width: int, height: int, view: str = "table") -> dict[str, Array]:
+    """Camera poses and intrinsics: world_T_base, base_T_rgb, base_T_depth, K, D."""
+    position, pitch, yaw = VIEWS[view]
+    turn = rotation_about(np.array([0, 0, 1.0]), np.deg2rad(yaw)) @ rotation_about(np.array([0, 1.0, 0]), np.deg2rad(pitch))
+    world_T_base = make_transform(np.array(position), matrix_to_quat(turn))
     base_T_rgb = make_transform(np.array([0.0, -0.032, 0.001]), matrix_to_quat(OPTICAL))
     tilt = rotation_about(np.array([1.0, 0, 0]), np.deg2rad(-6.0))
     base_T_depth = make_transform(np.array([0.0, 0.0, 0.0]), matrix_to_quat(OPTICAL @ tilt))
@@ -72,7 +87,7 @@ def _tf(parent: str, child: str, t: Array, stamp: int) -> dict[str, Any]:
 def _static_scene(d: demo_mod.Demo) -> list[Primitive]:
     prims = [
         Primitive("plane", np.array([0, 0, 0.0]), np.array([0, 0, 1.0]), np.array([70, 80, 90.0])),
-        Primitive("plane", np.array([3.2, 0, 0]), np.array([-1.0, 0, 0]), np.array([200, 205, 210.0])),
+        Primitive("plane", np.array([3.2, 0, 0]), np.array([-1.0, 0, 0]), np.array(d.wall, dtype=np.float64)),
         Primitive("box", np.array([0.95, 0, demo_mod.TABLE_Z - 0.02]), np.array([0.42, 0.75, 0.02]),
                   np.array([70, 120, 165.0]), TABLE_ID),
     ]
@@ -81,7 +96,8 @@ def _static_scene(d: demo_mod.Demo) -> list[Primitive]:
             prims.append(_object_prim(obj, obj.centre))
     if d.appliance is not None:
         a = d.appliance
-        prims.append(Primitive("box", a.centre, a.half, np.array([225, 225, 220.0]), a.ident))
+        inside = fronts.inside(a.class_id, 2 * a.half[0], 2 * a.half[2]) if a.drawn else None
+        prims.append(Primitive("box", a.centre, a.half, np.array([225, 225, 220.0]), a.ident, a.rot if a.yaw else None, inside))
     return prims
 
 
@@ -234,7 +250,8 @@ def _dynamic_prims(d: demo_mod.Demo, t: float) -> list[Primitive]:
         prims.append(_object_prim(d.target, d.object_centre(d.target, t)))
     if d.appliance is not None:
         centre, half, rot = d.appliance.door(d.door_angle(t))
-        prims.append(Primitive("box", centre, half, np.array([215, 215, 210.0]), d.appliance.ident, rot))
+        face = fronts.door(d.appliance.class_id, 2 * half[0], 2 * half[2]) if d.appliance.drawn else None
+        prims.append(Primitive("box", centre, half, np.array([215, 215, 210.0]), d.appliance.ident, rot, face))
         prims.append(Primitive("sphere", d.appliance.handle(d.door_angle(t)), np.array([0.02]),
                                np.array([60, 60, 60.0]), d.appliance.ident))
     return prims
@@ -328,7 +345,7 @@ def already_written(scenario: str, condition: str, seed: int, out: Path, opts: S
 def synthesize(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> dict[str, Any]:
     """Write one recording to ``out`` (atomically) and its truth beside it; returns the truth."""
     d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration)
-    r = rig(opts.width, opts.height, near=opts.photos)
+    r = rig(opts.width, opts.height, view_of(scenario, opts.photos))
     streams = [_camera_stream(d, opts, r, seed), _skeleton_stream(d, opts, r, seed), _tf_stream(d, r)]
     if opts.transcript:
         streams.append(_transcript_stream(d))

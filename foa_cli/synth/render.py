@@ -31,6 +31,22 @@ class Primitive:
     albedo: Array
     ident: int = 0
     rot: Optional[Array] = None  # box orientation, world_R_box
+    texture: Optional[NDArray[np.uint8]] = None  # box only: a BGR picture of its local +y face seen from outside
+
+    def face_albedo(self, points: Array) -> Array:
+        """Albedo at world ``points`` on the box: the texture where they lie on its +y face."""
+        out = np.broadcast_to(self.albedo, points.shape).copy()
+        if self.texture is None:
+            return out
+        rot = np.eye(3) if self.rot is None else self.rot
+        local = (points - self.centre) @ rot
+        hx, hy, hz = self.size
+        on = local[:, 1] > hy - 1e-3
+        th, tw = self.texture.shape[:2]
+        u = np.clip(((hx - local[on, 0]) / (2 * hx) * tw).astype(int), 0, tw - 1)
+        v = np.clip(((hz - local[on, 2]) / (2 * hz) * th).astype(int), 0, th - 1)
+        out[on] = self.texture[v, u]
+        return out
 
     def bound(self) -> tuple[Array, float]:
         """Bounding sphere (centre, radius)."""
@@ -169,7 +185,11 @@ def draw(cam: Camera, buf: Buffers, prim: Primitive) -> None:
         return
     buf.t[y0:y1, x0:x1][closer] = t[closer]
     buf.normal[y0:y1, x0:x1][closer] = n.reshape(y1 - y0, x1 - x0, 3)[closer]
-    buf.albedo[y0:y1, x0:x1][closer] = prim.albedo
+    if prim.texture is None:
+        buf.albedo[y0:y1, x0:x1][closer] = prim.albedo
+    else:
+        hits = cam.origin + t[closer][:, None] * cam.dirs[y0:y1, x0:x1][closer]
+        buf.albedo[y0:y1, x0:x1][closer] = prim.face_albedo(hits)
     buf.ident[y0:y1, x0:x1][closer] = prim.ident
 
 

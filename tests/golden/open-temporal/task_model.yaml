@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 19b65619235e0065
+inputs_sha256: 811a6c2eb2dba151
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -17,23 +17,23 @@ tasks:
     t: 5.126333
     location:
     - 8
-    - -5
+    - -6
     - 5
     position:
-    - 1.2479
-    - -0.7407
-    - 0.8173
+    - 1.2394
+    - -0.7506
+    - 0.8247
   release:
     stamp_ns: 1760000007566333333
     t: 7.566333
     location:
     - 5
     - -2
-    - 6
+    - 5
     position:
-    - 0.7715
-    - -0.245
-    - 0.9778
+    - 0.7703
+    - -0.2437
+    - 0.8193
   circle:
     centre:
     - 0.6805

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 11556a05356e9997
+inputs_sha256: 4be194ab4bd6f74c
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
