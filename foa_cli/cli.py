@@ -390,7 +390,7 @@ def synth_cmd(
     colour: ColourFormat = typer.Option(ColourFormat.raw, "--colour", help="raw bgra8 Image, or jpeg CompressedImage."),
     detections: bool = typer.Option(True, "--detections/--no-detections", help="Write /detections."),
     transcript: bool = typer.Option(True, "--transcript/--no-transcript", help="Write /transcript."),
-    photos: bool = typer.Option(False, "--photos", help="Cups, apples and oranges from real photographs (for ssd-coco), camera nearer."),
+    photos: bool = typer.Option(False, "--photos", help="For ssd-coco: cups, apples and oranges from real photographs, camera nearer; in the open scenario a drawn fridge."),
     duration: float = typer.Option(0.0, "--duration", help="Seconds; a longer recording goes on with idle gestures after the task."),
     jobs: int = typer.Option(1, "--jobs", "-j", min=1, help="Recordings synthesized in parallel (--dataset)."),
     conditions: Optional[list[Condition]] = typer.Option(None, "--only", help="Only this condition (--dataset; repeatable)."),

@@ -1,0 +1,51 @@
+"""The synthesizer's scenes: appliances turned toward the camera, and a drawn fridge that ssd-coco recognises."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from foa_cli.config import load_config
+from foa_cli.geometry import rotation_about
+from foa_cli.synth import demo, record
+
+
+def test_a_turned_appliance_swings_its_handle_about_the_hinge() -> None:
+    half = np.array([0.36, 0.34, 0.88])
+    straight = demo.Appliance(1, "refrigerator", np.array([2.0, -1.6, 0.88]), half, 1.4)
+    assert straight.hinge == pytest.approx([2.0 - 0.36, -1.6 + 0.34, 0.88])
+    turned = dataclasses.replace(straight, yaw=np.deg2rad(30.0))
+    radius = np.linalg.norm((turned.handle(0.0) - turned.hinge)[:2])
+    for angle in (0.0, 0.5, 1.4):
+        assert np.linalg.norm((turned.handle(angle) - turned.hinge)[:2]) == pytest.approx(radius)
+        # the handle stands where the straight one does, turned by the yaw about the hinge
+        offset = rotation_about(np.array([0, 0, 1.0]), turned.yaw) @ (straight.handle(angle) - straight.hinge)
+        assert turned.handle(angle) - turned.hinge == pytest.approx(offset)
+    centre, _, rot = turned.door(0.0)
+    assert rot @ np.array([0, 1.0, 0]) == pytest.approx(turned.rot @ np.array([0, 1.0, 0]))  # the closed door faces as the box
+
+
+def _first_colour(d: demo.Demo, opts: record.SynthOptions) -> np.ndarray:
+    r = record.rig(opts.width, opts.height, record.view_of(d.scenario, opts.photos))
+    for _, topic, _, msg in record._camera_stream(d, opts, r, 0):
+        if topic == "/rgb/image_raw":
+            return np.frombuffer(msg["data"], np.uint8).reshape(opts.height, opts.width, 4)[..., :3].copy()
+    raise AssertionError("no colour frame")
+
+
+@pytest.mark.slow
+def test_ssd_coco_calls_the_drawn_fridge_a_refrigerator_in_its_coarse_pass() -> None:
+    pytest.importorskip("foa_cli.detectors.ssd")
+    from foa_cli.detectors.ssd import SsdCoco
+
+    d = demo.build("open", "clean", 0, photos=True)
+    assert d.appliance is not None and d.appliance.drawn and d.appliance.class_id == "refrigerator"
+    image = _first_colour(d, record.SynthOptions(width=960, height=540, photos=True, detections=False))
+    cfg = load_config().select
+    no_hands = np.zeros((0, 2))
+    found = [b.score for b in SsdCoco(cfg.ssd, cfg.weak_score).detect(image, no_hands) if b.class_id == "refrigerator"]
+    assert found and max(found) >= cfg.weak_score
+    native = dataclasses.replace(cfg.ssd, coarse_width=0, coarse_height=0)
+    assert not [b for b in SsdCoco(native, cfg.weak_score).detect(image, no_hands) if b.class_id == "refrigerator"]
