@@ -94,6 +94,7 @@ select:
   # A detector's score flickers on an object it sees every frame; this keeps the object where it was seen.
   weak_score: 0.1              # (float) min_score here and confusions: {} count confident detections only
   weak_radius_m: 0.1           # (float)
+  weak_radius_extent: 0.25     # (float) or this share of the object's extent (m) when larger: a fridge's mean moves as its door swings
   weak_gap_s: 1.0              # (float)
   voxel_size_m: 0.15           # (float) voxel edge (paper III-B-2); index = floor(position / size) in the environment frame
   detection_tolerance_s: 0.05  # (float) a recorded detection belongs to the colour frame nearest in stamp, within this
@@ -117,11 +118,11 @@ select:
   ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
     input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
     input_height: 540           # (int)
-    # A second whole-frame pass at the network's training size (300x300, aspect squashed), for objects too
-    # large for the native-resolution pass: a fridge a metre or two away fills half the frame, and only at
-    # 300x300 did SSD call a drawn one a refrigerator (0.6-0.95, door closed to open; nothing at 960x540).
-    # It costs a sixth of the first pass. 0 turns it off.
-    coarse_width: 300           # (int)
+    # A second whole-frame pass at a smaller input, aspect kept, for objects too large for the native pass: a
+    # fridge a metre or two away fills half the frame, and SSD called a drawn one a refrigerator at 0.8-0.85
+    # (door closed) and 0.2-0.8 (open) at 534x300, 0.1-0.3 at 300x300 and at most 0.24 at 960x540.
+    # It costs about a third of the first pass. 0 turns it off.
+    coarse_width: 534           # (int)
     coarse_height: 300          # (int)
     hand_crops: false           # (bool) also run on native-resolution crops around the projected hand tips, and merge
     crop_px: 300                # (int) side of a hand crop, colour pixels

@@ -90,6 +90,7 @@ class SelectConfig:
     min_score: float
     weak_score: float
     weak_radius_m: float
+    weak_radius_extent: float
     weak_gap_s: float
     voxel_size_m: float
     detection_tolerance_s: float
@@ -265,7 +266,7 @@ def _check_ranges(cfg: Config) -> None:
             raise ConfigError(f"config key {key} must be > 0, got {number}")
     bounded: dict[str, float] = {"detect.existence_threshold": cfg.detect.existence_threshold,
                        "detect.window_fraction": cfg.detect.window_fraction, "select.min_score": cfg.select.min_score,
-                       "select.weak_score": cfg.select.weak_score}
+                       "select.weak_score": cfg.select.weak_score, "select.weak_radius_extent": cfg.select.weak_radius_extent}
     for key, number in bounded.items():
         if not 0 <= number <= 1:
             raise ConfigError(f"config key {key} must be within 0..1, got {number}")

@@ -134,7 +134,7 @@ def _t(rec: Recording, stamp: int) -> float:
 
 # -- select ------------------------------------------------------------------------------------
 # select settings that do not change what is detected and measured, only what the FoA keeps
-_FOA_ONLY = ("synonyms", "detector", "confusions", "weak_radius_m", "weak_gap_s")
+_FOA_ONLY = ("synonyms", "detector", "confusions", "weak_radius_m", "weak_radius_extent", "weak_gap_s")
 
 
 def detections_key(rec: Recording, cfg: Config, detector: str) -> str:

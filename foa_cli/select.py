@@ -234,6 +234,7 @@ class DetectionLike(Protocol):
     score: NDArray[np.float64]
     color: NDArray[np.str_]
     xyz: Array
+    extent: NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -249,14 +250,15 @@ class Selection:
 
 
 def hysteresis(stamp_ns: NDArray[np.int64], xyz: Array, strong: NDArray[np.bool_], weak: NDArray[np.bool_],
-               radius: float, gap_ns: int) -> NDArray[np.bool_]:
+               radius: float | Array, gap_ns: int) -> NDArray[np.bool_]:
     """Strong detections, and the weak ones that continue them (as ByteTrack keeps low-score boxes on a track).
 
-    A weak detection counts when it lies within ``radius`` of a counted one at
-    most ``gap_ns`` away in time; counting is chained forwards and backwards in
-    time until nothing changes, so a weak run that touches a strong detection
-    at either end counts whole.
+    A weak detection counts when it lies within ``radius`` (one for all, or
+    each detection's own) of a counted one at most ``gap_ns`` away in time;
+    counting is chained forwards and backwards in time until nothing changes,
+    so a weak run that touches a strong detection at either end counts whole.
     """
+    radii = np.broadcast_to(np.asarray(radius, dtype=np.float64), strong.shape)
     counted = strong.copy()
     if not (weak & ~strong).any() or not strong.any():
         return counted
@@ -269,7 +271,7 @@ def hysteresis(stamp_ns: NDArray[np.int64], xyz: Array, strong: NDArray[np.bool_
             recent: list[int] = []  # counted detections within gap_ns of the current one, oldest first
             for i in seq:
                 recent = [j for j in recent if abs(int(stamp_ns[i]) - int(stamp_ns[j])) <= gap_ns]
-                if not counted[i] and recent and float(np.min(np.linalg.norm(xyz[recent] - xyz[i], axis=1))) <= radius:
+                if not counted[i] and recent and float(np.min(np.linalg.norm(xyz[recent] - xyz[i], axis=1))) <= radii[i]:
                     counted[i] = changed = True
                 if counted[i]:
                     recent.append(int(i))
@@ -283,7 +285,10 @@ def select_target(table: DetectionLike, target: Target, target_class: str, cfg: 
     confident. The target's weaker detections (down to ``cfg.weak_score``), and
     those of the classes the detector mistakes it for (``cfg.confusions``, at
     any score from ``cfg.weak_score``), count by hysteresis: only where they
-    continue the confident ones.
+    continue the confident ones: within ``cfg.weak_radius_m`` of them, or
+    ``cfg.weak_radius_extent`` of the object's extent when that is larger (a
+    fridge's mean position moves farther than a cup's as its door swings and
+    its box changes).
     """
     has_3d = np.all(np.isfinite(table.xyz), axis=1)
     confident = table.score >= cfg.min_score
@@ -292,7 +297,8 @@ def select_target(table: DetectionLike, target: Target, target_class: str, cfg: 
     colours = color_mask(table.color, target.attributes.get("color"))
     candidate = colours & has_3d & (table.score >= cfg.weak_score)
     weak = candidate & ((names & ~confident) | confused)
+    radius = np.maximum(cfg.weak_radius_m, cfg.weak_radius_extent * np.nan_to_num(table.extent))
     target_mask = hysteresis(table.stamp_ns, table.xyz, candidate & names & confident, weak,
-                             cfg.weak_radius_m, int(round(cfg.weak_gap_s * 1e9)))
+                             radius, int(round(cfg.weak_gap_s * 1e9)))
     return Selection(target_class, (names & confident) | target_mask, colours, target_mask,
                      confident | target_mask, voxel_of(table.xyz, cfg.voxel_size_m))

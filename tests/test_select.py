@@ -21,11 +21,13 @@ class Table:
     score: np.ndarray
     color: np.ndarray
     xyz: np.ndarray
+    extent: np.ndarray
 
 
-def _table(rows: list[tuple[float, str, float, str, tuple[float, float, float]]]) -> Table:
+def _table(rows: list[tuple[float, str, float, str, tuple[float, float, float]]], extent: float = 0.04) -> Table:
     return Table(np.array([int(t * S) for t, *_ in rows], dtype=np.int64), np.array([r[1] for r in rows]),
-                 np.array([r[2] for r in rows]), np.array([r[3] for r in rows]), np.array([r[4] for r in rows], dtype=float))
+                 np.array([r[2] for r in rows]), np.array([r[3] for r in rows]), np.array([r[4] for r in rows], dtype=float),
+                 np.full(len(rows), extent))
 
 
 A, B, FAR = (1.0, 0.0, 0.8), (1.0, 0.5, 0.8), (0.4, -0.6, 0.8)
@@ -97,3 +99,14 @@ def test_weak_score_above_min_score_is_refused() -> None:
 def test_names_match_classes_through_synonyms(name: str, klass: str) -> None:
     classes = ["apple", "cup", "refrigerator", "person"]
     assert match_class(Target(name, {}), classes, load_config().select.synonyms) == klass
+
+
+def test_a_large_objects_weak_detections_may_move_by_a_share_of_its_extent() -> None:
+    """A fridge's mean position jumps as its door swings: its continuation radius grows with its extent."""
+    cfg = load_config().select
+    rows = [(t / 5, "refrigerator", 0.6, "white", (2.0, -1.6, 0.9)) for t in range(5)]
+    rows += [(1.0 + k / 5, "refrigerator", 0.15, "white", (2.0 - 0.15 * k, -1.6 + 0.05 * k, 0.9)) for k in range(1, 6)]
+    fridge = select_target(_table(rows, extent=0.8), Target("fridge", {}), "refrigerator", cfg)
+    assert fridge.target_mask.all()  # 0.16 m a step, within a quarter of 0.8 m
+    cup = select_target(_table(rows, extent=0.04), Target("fridge", {}), "refrigerator", cfg)
+    assert cup.target_mask.tolist() == [True] * 5 + [False] * 5  # a small object's radius stays weak_radius_m

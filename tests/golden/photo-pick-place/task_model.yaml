@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 701082fe0746a7d9
+inputs_sha256: 582af3de4106ce71
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -22,7 +22,7 @@ tasks:
     - 5
     position:
     - 1.0551
-    - -0.096
+    - -0.0985
     - 0.8444
   release:
     stamp_ns: 1760000004836333333
