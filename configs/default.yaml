@@ -118,12 +118,11 @@ select:
   ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
     input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
     input_height: 540           # (int)
-    # A second whole-frame pass at a smaller input, aspect kept, for objects too large for the native pass: a
-    # fridge a metre or two away fills half the frame, and SSD called a drawn one a refrigerator at 0.8-0.85
-    # (door closed) and 0.2-0.8 (open) at 534x300, 0.1-0.3 at 300x300 and at most 0.24 at 960x540.
-    # It costs about a third of the first pass. 0 turns it off.
-    coarse_width: 534           # (int)
-    coarse_height: 300          # (int)
+    # More whole-frame passes at smaller inputs, for objects too large for the native pass: a fridge a metre or
+    # two away fills half the frame. On the drawn fridge's recordings, 534x300 called it a refrigerator at
+    # 0.85-0.98 (median) with the door closed, and 300x300 was the one that still did once it was open in most
+    # of them (0.28-0.74); 960x540 never above 0.24. They cost about half of the first pass. [] turns them off.
+    coarse_inputs: [[534, 300], [300, 300]]   # (list) [width, height] each
     hand_crops: false           # (bool) also run on native-resolution crops around the projected hand tips, and merge
     crop_px: 300                # (int) side of a hand crop, colour pixels
     nms_iou: 0.5                # (float) boxes of one class overlapping more than this are merged

@@ -68,8 +68,7 @@ class ParseConfig:
 class SsdConfig:
     input_width: int
     input_height: int
-    coarse_width: int
-    coarse_height: int
+    coarse_inputs: tuple[tuple[int, ...], ...]
     hand_crops: bool
     crop_px: int
     nms_iou: float
@@ -273,6 +272,9 @@ def _check_ranges(cfg: Config) -> None:
     if cfg.select.weak_score > cfg.select.min_score:
         raise ConfigError(f"config key select.weak_score ({cfg.select.weak_score}) must not exceed select.min_score "
                           f"({cfg.select.min_score}); set it equal to turn the weak detections off")
+    for size in cfg.select.ssd.coarse_inputs:
+        if len(size) != 2 or min(size) < 32:
+            raise ConfigError(f"config key select.ssd.coarse_inputs: each entry is [width, height], at least 32, got {list(size)}")
     for key in ("handtip_left", "handtip_right"):
         if not 0 <= getattr(rec, key) < 32:
             raise ConfigError(f"config key recording.{key} must be a joint index 0..31")

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from foa_cli.config import load_config
+from foa_cli.config import ConfigError, load_config
 from foa_cli.geometry import rotation_about
 from foa_cli.synth import demo, record
 
@@ -47,5 +47,10 @@ def test_ssd_coco_calls_the_drawn_fridge_a_refrigerator_in_its_coarse_pass() -> 
     no_hands = np.zeros((0, 2))
     found = [b.score for b in SsdCoco(cfg.ssd, cfg.weak_score).detect(image, no_hands) if b.class_id == "refrigerator"]
     assert found and max(found) >= cfg.weak_score
-    native = dataclasses.replace(cfg.ssd, coarse_width=0, coarse_height=0)
+    native = dataclasses.replace(cfg.ssd, coarse_inputs=())
     assert not [b for b in SsdCoco(native, cfg.weak_score).detect(image, no_hands) if b.class_id == "refrigerator"]
+
+
+def test_a_coarse_input_that_is_not_a_width_and_height_is_refused() -> None:
+    with pytest.raises(ConfigError, match=r"select.ssd.coarse_inputs: each entry is \[width, height\]"):
+        load_config(overrides=("select.ssd.coarse_inputs=[[534]]",))

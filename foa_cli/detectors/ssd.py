@@ -90,8 +90,8 @@ class SsdCoco:
         """Every box of every class scoring at least ``min_score``, merged across the views."""
         h, w = image.shape[:2]
         boxes = self._run(image, (self.cfg.input_width, self.cfg.input_height), 0, 0)
-        if self.cfg.coarse_width > 0 and self.cfg.coarse_height > 0:
-            boxes += self._run(image, (self.cfg.coarse_width, self.cfg.coarse_height), 0, 0)
+        for width, height in self.cfg.coarse_inputs:
+            boxes += self._run(image, (width, height), 0, 0)
         if self.cfg.hand_crops:
             side = self.cfg.crop_px
             for x0, y0 in crop_origins(hands_px, side, w, h):

@@ -297,18 +297,20 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         instruction = _instruction(rng, target, kinds)
     elif photos:
         # The drawn fridge beside the table, its front to the camera, the demonstrator standing at its handle
-        # side facing the camera, clear of the door's sweep; the door swings toward them.
+        # side facing the camera, clear of the door's sweep, arm outstretched; the door swings toward them.
+        # Nearer, the demonstrator stood behind the open door, and SSD no longer saw a fridge.
         klass = str(rng.choice(list(DRAWN_APPLIANCES)))
         half, (x, y, yaw), spoken = DRAWN_APPLIANCES[klass]
         centre = np.array([x + rng.uniform(-0.1, 0.1), y + rng.uniform(-0.1, 0.1), half[2]])
-        appliance = Appliance(1, klass, centre, np.array(half), float(rng.uniform(1.2, 1.6)),
+        # Opened 50 to 70 degrees: wider, the door swings between the camera and the demonstrator.
+        appliance = Appliance(1, klass, centre, np.array(half), float(rng.uniform(0.9, 1.2)),
                               yaw + float(rng.uniform(-0.08, 0.08)), drawn=True)
         target = None
         objects = []
         if spatial:
             objects, _ = _pick_place_scene(rng, True, kinds)
         handle = appliance.handle(0.0)
-        person = handle * np.array([1, 1, 0]) + (np.array([-0.14, 0.57, 0]) if hand == "left" else np.array([-0.1, 0.42, 0]))
+        person = handle * np.array([1, 1, 0]) + (np.array([-0.14, 0.72, 0]) if hand == "left" else np.array([-0.1, 0.57, 0]))
         contact = handle
         instruction = [str(rng.choice(["Open the {}.", "Could you open the {}?", "Now I open the {}"])).format(spoken)]
     else:

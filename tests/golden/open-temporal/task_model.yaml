@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: ee7dd0d351f8d316
+inputs_sha256: caf978759c420881
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

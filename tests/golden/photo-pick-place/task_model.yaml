@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 582af3de4106ce71
+inputs_sha256: 0a449e0853e2912f
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 5e015a00f9a4bcb8
+inputs_sha256: 2773c57b57cb4e1c
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
