@@ -40,6 +40,7 @@ samples: setup
 	$(FOA) synth --scenario open --condition temporal --seed 5 --width 320 --height 180 --colour jpeg -o recordings/open-temporal.mcap
 	$(FOA) synth --scenario pick-place --condition clean --seed 2 --width 320 --height 180 --no-transcript -o recordings/pick-place-raw.mcap
 	$(FOA) synth --scenario pick-place --condition spatial --seed 3 --width 960 --height 540 --colour jpeg --photos --no-detections -o recordings/photo-pick-place.mcap
+	$(FOA) synth --scenario open --condition temporal --seed 5 --width 960 --height 540 --colour jpeg --photos --no-detections -o recordings/photo-open.mcap
 
 clean:
 	rm -rf $(OUT) .pytest_cache

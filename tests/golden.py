@@ -18,6 +18,7 @@ SAMPLES = {  # recording -> extra foa run arguments
     "open-temporal": [],
     "pick-place-raw": ["--text", "Pick up the orange and put it down over there."],
     "photo-pick-place": ["--detector", "ssd-coco"],
+    "photo-open": ["--detector", "ssd-coco"],
 }
 FILES = ("parse.json", "select.json", "detect.json", "task_model.yaml")
 
