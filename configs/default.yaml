@@ -120,8 +120,8 @@ select:
     input_height: 540           # (int)
     # More whole-frame passes at smaller inputs, for objects too large for the native pass: a fridge a metre or
     # two away fills half the frame. On the drawn fridge's recordings, 534x300 called it a refrigerator at
-    # 0.85-0.98 (median) with the door closed, and 300x300 was the one that still did once it was open in most
-    # of them (0.28-0.74); 960x540 never above 0.24. They cost about half of the first pass. [] turns them off.
+    # 0.85-0.98 (median) with the door closed, and 300x300 was the one that still did once it was open (median
+    # 0.27-0.74 in 7 of 8); 960x540 never above 0.24. They cost about half of the first pass. [] turns them off.
     coarse_inputs: [[534, 300], [300, 300]]   # (list) [width, height] each
     hand_crops: false           # (bool) also run on native-resolution crops around the projected hand tips, and merge
     crop_px: 300                # (int) side of a hand crop, colour pixels

@@ -114,8 +114,7 @@ class Appliance:
     half: Array
     max_angle: float
     yaw: float = 0.0
-    handle_height: float = 0.1  # the handle's height above the centre, in half heights
-    drawn: bool = False  # its door and inside are pictures (synth/fronts.py)
+    drawn: bool = False  # a fridge whose door and inside are pictures (synth/fronts.py)
 
     @property
     def rot(self) -> Array:
@@ -134,7 +133,7 @@ class Appliance:
         """The handle's position with the door open by ``angle`` radians."""
         rot = rotation_about(np.array([0, 0, 1.0]), self.yaw + angle)
         offset = rot @ np.array([self.width - 0.05, 0.04, 0.0])
-        return self.hinge + offset + np.array([0, 0, self.handle_height * self.half[2]])
+        return self.hinge + offset + np.array([0, 0, 0.1 * self.half[2]])
 
     def door(self, angle: float) -> tuple[Array, Array, Array]:
         """Door centre, half extents and world_R_door."""

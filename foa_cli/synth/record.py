@@ -96,7 +96,7 @@ def _static_scene(d: demo_mod.Demo) -> list[Primitive]:
             prims.append(_object_prim(obj, obj.centre))
     if d.appliance is not None:
         a = d.appliance
-        inside = fronts.inside(a.class_id, 2 * a.half[0], 2 * a.half[2]) if a.drawn else None
+        inside = fronts.inside(2 * a.half[0], 2 * a.half[2]) if a.drawn else None
         prims.append(Primitive("box", a.centre, a.half, np.array([225, 225, 220.0]), a.ident, a.rot if a.yaw else None, inside))
     return prims
 
@@ -250,7 +250,7 @@ def _dynamic_prims(d: demo_mod.Demo, t: float) -> list[Primitive]:
         prims.append(_object_prim(d.target, d.object_centre(d.target, t)))
     if d.appliance is not None:
         centre, half, rot = d.appliance.door(d.door_angle(t))
-        face = fronts.door(d.appliance.class_id, 2 * half[0], 2 * half[2]) if d.appliance.drawn else None
+        face = fronts.door(2 * half[0], 2 * half[2]) if d.appliance.drawn else None
         prims.append(Primitive("box", centre, half, np.array([215, 215, 210.0]), d.appliance.ident, rot, face))
         prims.append(Primitive("sphere", d.appliance.handle(d.door_angle(t)), np.array([0.02]),
                                np.array([60, 60, 60.0]), d.appliance.ident))
