@@ -44,7 +44,7 @@ APPLIANCES = {  # class -> (half extents x, y, z; standing on; spoken name)
 # recognised (SSD-MobileNetV2 COCO: at most 0.33, in no pose reliably), so there is none.
 DRAWN_APPLIANCES = {"refrigerator": ((0.36, 0.34, 0.88), (2.0, -1.6, np.deg2rad(22.0)), "fridge")}
 WALL = (200, 205, 210)
-KITCHEN_WALL = (90, 110, 150)  # a warm wall: a white fridge against the default grey one was not recognised
+KITCHEN_WALL = (90, 110, 150)  # a warm wall: against the default grey one SSD scored the fridge 0.3, not 0.84
 SHIRTS = ((90, 60, 50), (60, 60, 60), (40, 90, 120), (110, 110, 100))
 SKIN = (120, 150, 195)
 
