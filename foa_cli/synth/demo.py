@@ -131,8 +131,8 @@ class Appliance:
 
     def handle(self, angle: float) -> Array:
         """The handle's position with the door open by ``angle`` radians."""
-        rot = rotation_about(np.array([0, 0, 1.0]), self.yaw + angle)
-        offset = rot @ np.array([self.width - 0.05, 0.04, 0.0])
+        a, r = self.yaw + angle, self.width - 0.05
+        offset = np.array([np.cos(a) * r - np.sin(a) * 0.04, np.sin(a) * r + np.cos(a) * 0.04, 0.0])
         return self.hinge + offset + np.array([0, 0, 0.1 * self.half[2]])
 
     def door(self, angle: float) -> tuple[Array, Array, Array]:

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 372bbafaf6e708f6
+inputs_sha256: 53ae7b63dbde1016
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
