@@ -124,23 +124,22 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     labels = pixel_labels(box_hsv, cfg)
     in_band = np.zeros(fg.shape, bool)
     points = np.zeros((0, 3))
-    if depth is not None:
-        if np.isfinite(seed):
-            in_band = valid & (np.abs(np.where(valid, d, 0) - seed) <= band)
-            pick = in_band & fg
-            if pick.sum() < cfg.min_points:
-                pick = in_band
-            if pick.sum() > _MAX_POINTS:  # a fridge's box: every k-th pixel describes it as well
-                k = int(np.ceil(np.sqrt(pick.sum() / _MAX_POINTS)))
-                sparse = np.zeros_like(pick)
-                sparse[::k, ::k] = True
-                pick &= sparse
-            if pick.sum() >= cfg.min_points:
-                z = d[pick].astype(np.float64)
-                r = rays[y0:y1, x0:x1][pick]
-                points = apply(env_T_cam, np.stack([r[:, 0] * z, r[:, 1] * z, z], axis=1))
-                if body is not None and len(body) and len(points):
-                    points = points[_away_from(points, body, cfg.body_radius_m)]
+    if np.isfinite(seed):  # depth with enough valid pixels
+        in_band = valid & (np.abs(np.where(valid, d, 0) - seed) <= band)
+        pick = in_band & fg
+        if pick.sum() < cfg.min_points:
+            pick = in_band
+        if pick.sum() > _MAX_POINTS:  # a fridge's box: every k-th pixel describes it as well
+            k = int(np.ceil(np.sqrt(pick.sum() / _MAX_POINTS)))
+            sparse = np.zeros_like(pick)
+            sparse[::k, ::k] = True
+            pick &= sparse
+        if pick.sum() >= cfg.min_points:
+            z = d[pick].astype(np.float64)
+            r = rays[y0:y1, x0:x1][pick]
+            points = apply(env_T_cam, np.stack([r[:, 0] * z, r[:, 1] * z, z], axis=1))
+            if body is not None and len(body) and len(points):
+                points = points[_away_from(points, body, cfg.body_radius_m)]
     # Colour: foreground pixels vote, those with depth only when in the band.
     voters = fg & (in_band | ~np.isfinite(depth[y0:y1, x0:x1]) if depth is not None else fg)
     color = _vote(labels[voters]) or _vote(labels.ravel())

@@ -23,7 +23,7 @@ def test_a_turned_appliance_swings_its_handle_about_the_hinge() -> None:
         # the handle stands where the straight one does, turned by the yaw about the hinge
         offset = rotation_about(np.array([0, 0, 1.0]), turned.yaw) @ (straight.handle(angle) - straight.hinge)
         assert turned.handle(angle) - turned.hinge == pytest.approx(offset)
-    centre, _, rot = turned.door(0.0)
+    _, _, rot = turned.door(0.0)
     assert rot @ np.array([0, 1.0, 0]) == pytest.approx(turned.rot @ np.array([0, 1.0, 0]))  # the closed door faces as the box
 
 
@@ -37,7 +37,6 @@ def _first_colour(d: demo.Demo, opts: record.SynthOptions) -> np.ndarray:
 
 @pytest.mark.slow
 def test_ssd_coco_calls_the_drawn_fridge_a_refrigerator_in_its_coarse_pass() -> None:
-    pytest.importorskip("foa_cli.detectors.ssd")
     from foa_cli.detectors.ssd import SsdCoco
 
     d = demo.build("open", "clean", 0, photos=True)
