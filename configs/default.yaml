@@ -141,8 +141,19 @@ detect:
   min_detections: 2            # (int) a voxel needs more than one target detection (paper III-B-3)
   location: points             # (str) points: voxels occupied by the target's points; centroid: the voxel of each detection's mean (the paper)
   min_voxel_points: 8          # (int) points of one detection that make a voxel occupied (location: points)
-  contact_margin_m: 0.03       # (float) contact lasts while the hand stays within this of its closest approach
-  onset: min-jerk              # (str) min-jerk: contact begins where a minimum-jerk fit of the approach ends (and ends where the departure's begins); margin: the ends of the contact run
+  # Contact (the grasp is the first moment the hand touches the target, the release the last; see the README):
+  # The fingertip meets the object somewhere between two moments that the recording shows: where the hand tip first
+  # comes within closure_m of the distance to the target's surface (its depth points, the unseen back mirrored) at
+  # which it then holds the object, and where the hand's approach ends (its departure begins, for the release).
+  # window: the middle of the two (detect.json gives both as "window"); surface: the first; stillness: the second.
+  contact: window              # (str) window | surface | stillness
+  surface_ray_m: 0.015         # (float) surface points this near the camera's line of sight through the tip say whether it is inside
+  surface_window_s: 1.5        # (float) the crossing is looked for this far from the hold
+  hold_s: 0.15                 # (float) the hold: this far either side of the stillest moment near Eq. 1's T_i
+  closure_m: 0.015             # (float) how much farther from the surface than in the hold the fingertip is when it first touches (the fingers' closing travel)
+  noise_k: 2.5                 # (float) or this many times the hold's jitter (robust), when larger
+  contact_margin_m: 0.03       # (float) the hand's dwell lasts while it stays within this of its position at the closest approach
+  onset: min-jerk              # (str) min-jerk: the approach ends where a minimum-jerk fit of its deceleration ends (and the departure begins where its fit begins); margin: the ends of the dwell
   smooth_samples: 3            # (int) median filter over hand-object distance samples
 
 encode:

@@ -387,6 +387,7 @@ def synth_cmd(
     width: int = typer.Option(640, "--width"),
     height: int = typer.Option(360, "--height"),
     rate: float = typer.Option(5.0, "--rate", help="Colour and depth rate, Hz."),
+    skeleton_hz: float = typer.Option(0.0, "--skeleton-hz", min=0.0, help="Body tracker rate, Hz; 0 draws 15 or 30 per recording."),
     colour: ColourFormat = typer.Option(ColourFormat.raw, "--colour", help="raw bgra8 Image, or jpeg CompressedImage."),
     detections: bool = typer.Option(True, "--detections/--no-detections", help="Write /detections."),
     transcript: bool = typer.Option(True, "--transcript/--no-transcript", help="Write /transcript."),
@@ -400,7 +401,7 @@ def synth_cmd(
     """Write simulated demonstrations with their ground truth beside them."""
     from foa_cli.synth.record import SynthOptions, synthesize
 
-    opts = SynthOptions(width, height, rate, 15.0, colour.value, detections, transcript, photos, duration)
+    opts = SynthOptions(width, height, rate, skeleton_hz, colour.value, detections, transcript, photos, duration)
     if dataset is None:
         if output is None:
             raise UsageError("foa synth: give -o FILE.mcap, or --dataset DIR")

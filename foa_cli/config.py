@@ -119,6 +119,12 @@ class DetectConfig:
     contact_margin_m: float
     onset: str
     smooth_samples: int
+    contact: str
+    surface_ray_m: float
+    surface_window_s: float
+    hold_s: float
+    closure_m: float
+    noise_k: float
 
 
 @dataclass(frozen=True)
@@ -253,6 +259,7 @@ def _check_ranges(cfg: Config) -> None:
     choices = {"select.detector": (cfg.select.detector, ("auto", "recorded", "ssd-coco", "onnx")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
                "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),
+               "detect.contact": (cfg.detect.contact, ("window", "surface", "stillness")),
                "select.onnx.layout": (cfg.select.onnx.layout, ("yolov8", "yolov5"))}
     for key, (value, allowed) in choices.items():
         if value not in allowed:

@@ -26,7 +26,7 @@ Beyond the paper:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
@@ -47,6 +47,9 @@ class Locations:
     obs_det: NDArray[np.int64]  # per observation: index into the detections
     obs_voxel: NDArray[np.int64]  # per observation, 3
     obs_centroid: Array  # per observation, 3
+    surf_det: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))  # per surface point: its detection
+    surf_xyz: Array = field(default_factory=lambda: np.zeros((0, 3)))  # a sample of each detection's depth points (env, m)
+    det_cam: Array = field(default_factory=lambda: np.zeros((0, 3)))  # per target detection: the camera's origin (env, m)
 
 
 @dataclass(frozen=True)
@@ -64,6 +67,8 @@ class Candidate:
     kind: str  # grasp | release | unrelated
     position: tuple[float, float, float]  # Obj_i: median of the target's positions in the voxel
     detections: int
+    rule: str = "approach"  # how the event was timed: window, surface or approach (see DetectConfig.contact)
+    window_ns: tuple[int, int] = (0, 0)  # the event lies in this span: from the surface's reach to the approach's end
 
     @property
     def evidence(self) -> float:
@@ -213,7 +218,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
         prob = smooth_existence(exists, window)
         limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
         for hand in HANDS:
-            c = _candidate(tuple(int(x) for x in voxel), hand, obj, len(dets), hand_stamps, hands[hand], frame_stamps, prob, limit, cfg)
+            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, limit, cfg)
             if c is not None:
                 out.append(c)
     return out
@@ -238,7 +243,7 @@ def _stillest(secs: Array, tips: Array, i: int, near: tuple[int, int], reach_s: 
     return best
 
 
-def _dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectConfig) -> tuple[float, float]:
+def _dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectConfig) -> tuple[float, float, int]:
     """The hand's dwell around sample ``i`` (seconds from the first sample).
 
     Contact is taken from the hand alone (it stays still while it closes on
@@ -257,11 +262,12 @@ def _dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectC
     else:
         start = _reach_end(secs, e, lo, hi, start=True)
         end = _reach_end(secs, e, lo, hi, start=False)
-    return min(start, float(secs[i])), max(end, float(secs[i]))
+    return min(start, float(secs[i])), max(end, float(secs[i])), i
 
 
-def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, n: int, stamps: NDArray[np.int64], tips: Array,
-               frame_stamps: NDArray[np.int64], prob: Array, limit: float, cfg: DetectConfig) -> Optional[Candidate]:
+def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
+               stamps: NDArray[np.int64], tips: Array, frame_stamps: NDArray[np.int64], prob: Array, limit: float,
+               cfg: DetectConfig) -> Optional[Candidate]:
     ok = np.all(np.isfinite(tips), axis=1)
     if ok.sum() < 2:
         return None
@@ -271,19 +277,134 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, n: int, stamps: ND
     if d[i] > limit:
         return None
     visit = _contact(d, i, limit - d[i])  # the samples of this visit: within the distance limit
-    start, end = _dwell((st - st[0]) / 1e9, pos, i, visit, cfg)
+    secs = (st - st[0]) / 1e9
+    start, end, still = _dwell(secs, pos, i, visit, cfg)
     t = int(st[i])
     before, after = prob[frame_stamps < t], prob[frame_stamps > t]
     pb = float(before.mean()) if len(before) else float("nan")
     pa = float(after.mean()) if len(after) else float("nan")
     th = cfg.existence_threshold
-    kind = "unrelated"
+    kind, rule = "unrelated", "approach"
     if pb >= th and pa < th:
         kind = "grasp"
     elif pb < th and pa >= th:
         kind = "release"
+    kin = start if kind == "grasp" else end
+    window = (kin, kin)
+    if kind != "unrelated" and cfg.contact != "stillness":
+        # The object at rest: before a grasp, after a release (the paper's assumption 2: it does not move by itself).
+        side = dets[loc.det_stamp_ns[dets] < t] if kind == "grasp" else dets[loc.det_stamp_ns[dets] > t]
+        touch = _surface_contact(secs, pos, still, side, loc, kind == "grasp", cfg)
+        if touch is not None:
+            # The fingertip meets the object between reaching the surface and the hand's rest; which, the
+            # recording cannot tell (see the README): surface takes the first, window the middle.
+            window = (min(touch, kin), max(touch, kin))
+            event = touch if cfg.contact == "surface" else 0.5 * (window[0] + window[1])
+            rule = cfg.contact
+            if kind == "grasp":
+                start = min(event, float(secs[still]))
+            else:
+                end = max(event, float(secs[still]))
+    base = int(st[0])
+    span = (base + int(round(window[0] * 1e9)), base + int(round(window[1] * 1e9)))
     return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, int(st[0]) + int(round(start * 1e9)), int(st[0]) + int(round(end * 1e9)), float(d[i]), pb, pa, kind,
-                     (float(obj[0]), float(obj[1]), float(obj[2])), n)
+                     (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span)
+
+
+_SURFACE_MAX = 3000  # surface points of one event, evenly subsampled
+
+
+def completed_surface(points: Array, cam: Array) -> Array:
+    """The target's surface: the depth points the camera sees, and their mirror image about the object's vertical axis.
+
+    The camera sees only the object's front; a hand that reaches from the
+    other side touches its back. The axis stands half the object's width
+    (across the line of sight) behind its nearest points, as for the round
+    household objects that are grasped (cups, bottles, fruit); a flat front
+    (a fridge's door) gains a back where the body stands, far from any hand.
+    """
+    if len(points) < 8:
+        return points
+    v = points[:, :2].mean(axis=0) - cam[:2]
+    norm = float(np.linalg.norm(v))
+    if norm < 1e-6:
+        return points
+    v = v / norm
+    lat = np.array([-v[1], v[0]])
+    rel = points[:, :2] - cam[:2]
+    along, side = rel @ v, rel @ lat
+    lo, hi = np.percentile(side, [5, 95])
+    radius = (hi - lo) / 2
+    axis = cam[:2] + v * (np.percentile(along, 5) + radius) + lat * (lo + hi) / 2
+    back = points.copy()
+    back[:, :2] = 2 * axis - points[:, :2]
+    return np.concatenate([points, back])
+
+
+def signed_distance(tips: Array, surface: Array, cam: Array, ray_radius: float) -> Array:
+    """Each tip's distance (m) to the nearest surface point, negative inside the surface.
+
+    Inside: between the surface's near and far side along the camera's line
+    of sight through the tip (surface points within ``ray_radius`` of it).
+    NaN where the tip is unknown.
+    """
+    out = np.full(len(tips), np.nan)
+    ok = np.flatnonzero(np.all(np.isfinite(tips), axis=1))
+    if not len(ok) or not len(surface):
+        return out
+    x = tips[ok]
+    dist = np.sqrt(((x[:, None, :] - surface[None, :, :]) ** 2).sum(-1))  # tips x points
+    w = x - cam
+    depth = np.linalg.norm(w, axis=1)
+    w = w / np.maximum(depth, 1e-9)[:, None]
+    rel = surface - cam
+    proj = w @ rel.T  # tips x points: depth along each tip's ray
+    perp2 = np.maximum((rel * rel).sum(-1)[None, :] - proj * proj, 0.0)
+    near = perp2 <= ray_radius * ray_radius
+    lo = np.where(near, proj, np.inf).min(axis=1)
+    hi = np.where(near, proj, -np.inf).max(axis=1)
+    inside = (lo <= depth) & (depth <= hi)
+    out[ok] = np.where(inside, -1.0, 1.0) * dist.min(axis=1)
+    return out
+
+
+def _surface_contact(secs: Array, tips: Array, still: int, dets: NDArray[np.int64], loc: Locations, grasp: bool,
+                     cfg: DetectConfig) -> Optional[float]:
+    """When the tip came within reach of the target's surface before the hold at ``still`` (grasp), or left it after (release).
+
+    ``s`` is the tip's signed distance to the surface. During the hold the
+    hand touches the object, so its distance there (``s_hold``) holds
+    whatever the tracker's hand tip and the unseen back add: the offset is
+    the recording's own. Contact begins where ``s`` first comes within
+    ``closure_m`` (or ``noise_k`` times the hold's jitter, when larger) of
+    ``s_hold``: the fingers meet the object while the hand still closes in.
+    None when the surface is unknown or never crossed that way.
+    """
+    keep = np.isin(loc.surf_det, dets)
+    if keep.sum() < 8 or not len(loc.det_cam):
+        return None
+    points = loc.surf_xyz[keep].astype(np.float64)
+    points = points[np.linspace(0, len(points) - 1, min(len(points), _SURFACE_MAX)).astype(np.int64)]
+    cam = np.median(loc.det_cam[dets], axis=0)
+    span = np.flatnonzero(np.abs(secs - secs[still]) <= cfg.surface_window_s)
+    s = np.full(len(secs), np.nan)
+    s[span] = signed_distance(tips[span], completed_surface(points, cam), cam, cfg.surface_ray_m)
+    s[span] = _median_filter(s[span], cfg.smooth_samples)
+    hold = (np.abs(secs - secs[still]) <= cfg.hold_s) & np.isfinite(s)
+    if hold.sum() < 2:
+        return None
+    s_hold = float(np.median(s[hold]))
+    jitter = 1.4826 * float(np.median(np.abs(s[hold] - s_hold)))
+    level = s_hold + max(cfg.closure_m, cfg.noise_k * jitter)
+    step = -1 if grasp else 1
+    k = still
+    while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= level:
+        k += step
+    j = k + step
+    if not (0 <= j < len(s)) or not np.isfinite(s[j]) or abs(secs[j] - secs[still]) > cfg.surface_window_s:
+        return None
+    a = (s[j] - level) / max(s[j] - s[k], 1e-9)  # the crossing of the level between the last sample out and the first in
+    return float(secs[j] + a * (secs[k] - secs[j]))
 
 
 def credibility(c: Candidate) -> float:

@@ -64,13 +64,15 @@ def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Opt
     keep = (every[arrays["occ_det"]]) & (arrays["occ_count"] >= cfg.detect.min_voxel_points)
     index = np.full(len(every), -1, dtype=np.int64)
     index[np.flatnonzero(every)] = np.arange(int(every.sum()))
+    surf = index[arrays["surf_det"]] >= 0
+    surface = (index[arrays["surf_det"][surf]], arrays["surf_xyz"][surf], arrays["cam_xyz"][every])
     if cfg.detect.location == "centroid":
         loc = Locations(arrays["stamp_ns"][every], arrays["extent"][every], np.arange(int(every.sum())),
                         arrays["voxel"][every] if "voxel" in arrays else np.floor(arrays["xyz"][every] / cfg.select.voxel_size_m).astype(np.int64),
-                        arrays["xyz"][every])
+                        arrays["xyz"][every], *surface)
     else:
         loc = Locations(arrays["stamp_ns"][every], arrays["extent"][every], index[arrays["occ_det"][keep]],
-                        arrays["occ_voxel"][keep], arrays["occ_centroid"][keep])
+                        arrays["occ_voxel"][keep], arrays["occ_centroid"][keep], *surface)
     tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
     result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect))
 

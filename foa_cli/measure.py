@@ -41,6 +41,9 @@ class DetectionTable:
     occ_voxel: NDArray[np.int64]  # M x 3
     occ_count: NDArray[np.int64]  # M
     occ_centroid: NDArray[np.float64]  # M x 3
+    surf_det: NDArray[np.int64]  # S: detection index of each surface point
+    surf_xyz: NDArray[np.float32]  # S x 3, env frame: a sample of each detection's depth points
+    cam_xyz: NDArray[np.float64]  # N x 3: the camera's origin (env frame) when each detection was seen
     frame_stamp_ns: NDArray[np.int64]  # every frame the detector looked at
 
     def arrays(self) -> dict[str, NDArray[Any]]:
@@ -129,6 +132,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     floor = floor_score(cfg)
     rows: list[tuple[Any, ...]] = []
     occ: list[tuple[int, Any, Any, Any]] = []
+    surf: list[tuple[int, Any]] = []
     frames: list[int] = []
     for i, frame in enumerate(_frames(rec)):
         frames.append(frame.stamp_ns)
@@ -143,10 +147,12 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
                         float(cam.k[0, 0]), cfg.select, body)
             occ.append((len(rows), m.voxels, m.voxel_counts, m.voxel_centroids))
-            rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent))
+            surf.append((len(rows), m.surface))
+            rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent,
+                         env_T_cam[:3, 3]))
         if progress:
             progress(i + 1)
-    return _table(rows, occ, frames)
+    return _table(rows, occ, surf, frames)
 
 
 def _optional_skeleton(rec: Recording) -> Optional[Skeleton]:
@@ -165,9 +171,10 @@ def _frames(rec: Recording) -> Iterator[Frame]:
         yield frame
 
 
-def _table(rows: list[tuple[Any, ...]], occ: list[tuple[int, Any, Any, Any]], frames: list[int]) -> DetectionTable:
+def _table(rows: list[tuple[Any, ...]], occ: list[tuple[int, Any, Any, Any]], surf: list[tuple[int, Any]],
+           frames: list[int]) -> DetectionTable:
     n = len(rows)
-    col = list(zip(*rows)) if rows else [()] * 8
+    col = list(zip(*rows)) if rows else [()] * 9
     counts = [len(c) for _, _, c, _ in occ]
     return DetectionTable(
         stamp_ns=np.array(col[0], dtype=np.int64), class_id=np.array(col[1], dtype="<U32").reshape(n),
@@ -178,5 +185,8 @@ def _table(rows: list[tuple[Any, ...]], occ: list[tuple[int, Any, Any, Any]], fr
         occ_voxel=np.concatenate([v for _, v, _, _ in occ]).astype(np.int64).reshape(-1, 3) if occ else np.zeros((0, 3), np.int64),
         occ_count=np.concatenate([c for _, _, c, _ in occ]).astype(np.int64) if occ else np.zeros(0, np.int64),
         occ_centroid=np.concatenate([p for *_, p in occ]).reshape(-1, 3) if occ else np.zeros((0, 3)),
+        surf_det=np.repeat(np.array([d for d, _ in surf], dtype=np.int64), [len(p) for _, p in surf]) if surf else np.zeros(0, np.int64),
+        surf_xyz=np.concatenate([p for _, p in surf]).astype(np.float32).reshape(-1, 3) if surf else np.zeros((0, 3), np.float32),
+        cam_xyz=np.array(col[8], dtype=np.float64).reshape(n, 3),
         frame_stamp_ns=np.array(frames, dtype=np.int64),
     )

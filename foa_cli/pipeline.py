@@ -134,13 +134,14 @@ def _t(rec: Recording, stamp: int) -> float:
 
 # -- select ------------------------------------------------------------------------------------
 # select settings that do not change what is detected and measured, only what the FoA keeps
+DETECTIONS_SCHEMA = "foa.detections/v2"  # v2: a sample of each detection's surface points, and the camera's origin
 _FOA_ONLY = ("synonyms", "detector", "confusions", "weak_radius_m", "weak_radius_extent", "weak_gap_s")
 
 
 def detections_key(rec: Recording, cfg: Config, detector: str) -> str:
     """What detections.npz depends on: the recording, the detector and the measurement settings."""
     sel = {k: v for k, v in dataclasses.asdict(cfg.select).items() if k not in _FOA_ONLY}
-    return artifacts.digest("detections", __version__, rec.fingerprint(), detector, dataclasses.asdict(cfg.recording), sel)
+    return artifacts.digest("detections", DETECTIONS_SCHEMA, __version__, rec.fingerprint(), detector, dataclasses.asdict(cfg.recording), sel)
 
 
 def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], out: Path, force: bool,
@@ -153,7 +154,7 @@ def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], ou
     if cached is not None:
         return DetectionTable.from_arrays(artifacts.read_npz(path)), cached, key
     table = measure_recording(rec, cfg, name, progress)
-    meta = {"schema": "foa.detections/v1", "foa_version": __version__, "inputs_sha256": key, "detector": name,
+    meta = {"schema": DETECTIONS_SCHEMA, "foa_version": __version__, "inputs_sha256": key, "detector": name,
             "recording": rec.name, "dropped": dict(sorted(rec.dropped.items())),
             "undecodable": dict(sorted(rec.decoder.failures.items()))}
     artifacts.write_npz(path, {**table.arrays(), "meta": np.array(json.dumps(meta, sort_keys=True))})
@@ -240,7 +241,9 @@ def _locations(arrays: dict[str, Any], cfg: Config) -> Locations:
         keep = (index[arrays["occ_det"]] >= 0) & (arrays["occ_count"] >= cfg.detect.min_voxel_points)
         obs_det = index[arrays["occ_det"][keep]]
         obs_voxel, obs_centroid = arrays["occ_voxel"][keep], arrays["occ_centroid"][keep]
-    return Locations(arrays["stamp_ns"][target], arrays["extent"][target], obs_det, obs_voxel, obs_centroid)
+    surf = index[arrays["surf_det"]] >= 0
+    return Locations(arrays["stamp_ns"][target], arrays["extent"][target], obs_det, obs_voxel, obs_centroid,
+                     index[arrays["surf_det"][surf]], arrays["surf_xyz"][surf], arrays["cam_xyz"][target])
 
 
 def _event(rec: Recording, c: Optional[Candidate]) -> Optional[dict[str, Any]]:
@@ -249,7 +252,8 @@ def _event(rec: Recording, c: Optional[Candidate]) -> Optional[dict[str, Any]]:
     stamp = c.event_ns
     return {"stamp_ns": stamp, "t": _t(rec, stamp), "hand": c.hand, "voxel": list(c.voxel),
             "position": [round(x, 4) for x in c.position], "closest_ns": c.stamp_ns,
-            "contact": [c.contact_start_ns, c.contact_end_ns]}
+            "contact": [c.contact_start_ns, c.contact_end_ns], "rule": c.rule,
+            "window": [_t(rec, c.window_ns[0]), _t(rec, c.window_ns[1])]}
 
 
 def _candidate_doc(rec: Recording, c: Candidate, klass: str) -> dict[str, Any]:

@@ -22,6 +22,7 @@ from foa_cli.parse import Target
 COLOR_LABELS = ("red", "yellow", "green", "cyan", "blue", "magenta", "black", "white")
 _GREY = 8
 _MAX_POINTS = 6000  # points kept per detection; a larger box is subsampled evenly
+SURFACE_POINTS = 64  # points kept in detections.npz per detection, for contact by surface distance
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,7 @@ class Measurement:
     voxels: NDArray[np.int64]  # K x 3 voxels the points occupy
     voxel_counts: NDArray[np.int64]  # K
     voxel_centroids: Array  # K x 3
+    surface: Array  # S x 3: at most SURFACE_POINTS of its points, evenly spread (for the hand's distance to its surface)
 
 
 # OpenCV's 8-bit hue is 0..179 (2 degrees a step): red..magenta in 60-degree sectors, red centred on 0.
@@ -187,7 +189,8 @@ def _vote(labels: NDArray[np.uint8]) -> str:
 def _summarise(color: str, points: Array, voxel: float) -> Measurement:
     if len(points) == 0:
         nan = np.full(3, np.nan)
-        return Measurement(color, nan, 0, float("nan"), np.zeros((0, 3), np.int64), np.zeros(0, np.int64), np.zeros((0, 3)))
+        return Measurement(color, nan, 0, float("nan"), np.zeros((0, 3), np.int64), np.zeros(0, np.int64), np.zeros((0, 3)),
+                           np.zeros((0, 3)))
     mean = points.mean(axis=0)
     extent = float(np.percentile(np.linalg.norm(points - mean, axis=1), 90))
     vox = np.floor(points / voxel).astype(np.int64)
@@ -196,7 +199,8 @@ def _summarise(color: str, points: Array, voxel: float) -> Measurement:
     uniq, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
     sums = np.stack([np.bincount(inverse, weights=points[:, k], minlength=len(uniq)) for k in range(3)], axis=1)
     cells = np.stack([(uniq >> 42) - 2**20, ((uniq >> 21) & (2**21 - 1)) - 2**20, (uniq & (2**21 - 1)) - 2**20], axis=1)
-    return Measurement(color, mean, len(points), extent, cells, counts, sums / counts[:, None])
+    surface = points[np.linspace(0, len(points) - 1, min(len(points), SURFACE_POINTS)).astype(np.int64)]
+    return Measurement(color, mean, len(points), extent, cells, counts, sums / counts[:, None], surface)
 
 
 def voxel_of(xyz: Array, size: float) -> NDArray[np.int64]:

@@ -47,6 +47,41 @@ WALL = (200, 205, 210)
 KITCHEN_WALL = (90, 110, 150)  # a warm wall: against the default grey one SSD scored the fridge 0.3, not 0.84
 SHIRTS = ((90, 60, 50), (60, 60, 60), (40, 90, 120), (110, 110, 100))
 SKIN = (120, 150, 195)
+HANDLE_RADIUS = 0.02  # the appliance's handle, drawn as a sphere
+TOUCH_M = 1e-4  # the true fingertip touches a surface within this
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """How this demonstrator's hand meets and leaves the object, drawn per recording (the truth records it).
+
+    - ``at-rest``: the reach ends on the object's surface; contact is where the hand stops (and, at the
+      release, where it starts to leave).
+    - ``decelerating``: the fingertip meets the surface while the hand still decelerates and goes on
+      ``overshoot_m`` past it as the fingers close, and holds it so; at the release the hand starts to
+      move that far inside the grip, and contact ends once it is out.
+    The object first moves ``grasp_pause_s`` after contact; the hand lets go ``release_pause_s`` after
+    the object comes to rest.
+    """
+
+    contact: str
+    overshoot_m: float
+    grasp_pause_s: float
+    release_pause_s: float
+    skeleton_hz: float
+    tip_offset_m: tuple[float, float, float]  # where the tracker's hand-tip joint sits from the true fingertip
+
+    @staticmethod
+    def draw(rng: np.random.Generator, skeleton_hz: float = 0.0, cap_m: float = 0.04) -> Kinematics:
+        contact = str(rng.choice(["at-rest", "decelerating"]))
+        over = float(rng.uniform(0.01, cap_m)) if contact == "decelerating" else 0.0
+        pauses = rng.uniform(0.1, 0.6, 2)
+        hz = float(skeleton_hz) if skeleton_hz > 0 else float(rng.choice([15.0, 30.0]))
+        # A few cm, in any direction: the body tracker's hand tip is not the fingertip.
+        direction = rng.normal(0, 1, 3)
+        offset = direction / np.linalg.norm(direction) * rng.uniform(0.005, 0.025)
+        return Kinematics(contact, over, float(pauses[0]), float(pauses[1]), hz,
+                          (float(offset[0]), float(offset[1]), float(offset[2])))
 
 
 @dataclass
@@ -160,19 +195,35 @@ class Demo:
     release_t: float
     carry: Track  # target centre (pick-place) or door angle in x (open), during contact
     shirt: tuple[int, int, int]
+    kinematics: Kinematics
     bystander: Optional[Array] = None
     wall: tuple[int, int, int] = WALL
 
     def object_centre(self, obj: SceneObject, t: float) -> Array:
         """Where an object's centre is at ``t``: the target moves with the hand."""
-        if obj is not self.target or t <= self.grasp_t:
+        if obj is not self.target or t <= self.carry.times[0]:
             return obj.centre
         return self.carry.at(t)
 
     def door_angle(self, t: float) -> float:
-        if self.appliance is None or t <= self.grasp_t:
+        if self.appliance is None or t <= self.carry.times[0]:
             return 0.0
         return float(self.carry.at(t)[0])
+
+    def surface_distance(self, p: Array, t: float) -> float:
+        """Signed distance (m) of a point from the manipulated surface at ``t``: the target, or the handle."""
+        if self.appliance is not None:
+            return float(np.linalg.norm(p - self.appliance.handle(self.door_angle(t)))) - HANDLE_RADIUS
+        obj = self.target
+        assert obj is not None
+        c = self.object_centre(obj, t)
+        if obj.shape == "sphere":
+            return float(np.linalg.norm(p - c)) - obj.size[0]
+        radial = float(np.linalg.norm((p - c)[:2])) - obj.size[0]
+        vertical = abs(float(p[2] - c[2])) - obj.size[1] / 2
+        if radial <= 0 and vertical <= 0:
+            return max(radial, vertical)
+        return float(np.hypot(max(radial, 0.0), max(vertical, 0.0)))
 
 
 def _rest(person: Array, side: str) -> Array:
@@ -275,7 +326,8 @@ def _instruction(rng: np.random.Generator, target: SceneObject, kinds: dict[str,
     return [first.format(colour + name), second]
 
 
-def build(scenario: str, condition: str, seed: int, photos: bool = False, duration: float = 0.0) -> Demo:
+def build(scenario: str, condition: str, seed: int, photos: bool = False, duration: float = 0.0,
+          skeleton_hz: float = 0.0) -> Demo:
     """The scripted demonstration for one scenario, condition and seed.
 
     With ``duration`` longer than the script, the demonstrator goes on
@@ -285,6 +337,8 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
     kinds = PHOTO_KINDS if photos else KINDS
     camera_x = 0.45 if photos and scenario == "pick-place" else 0.0  # where record.rig puts the head camera
     rng = np.random.default_rng([seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition)])
+    kin = Kinematics.draw(np.random.default_rng([seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition), 77]),
+                          skeleton_hz, 0.04 if scenario == "pick-place" else 0.035)
     spatial = condition in ("spatial", "both")
     temporal = condition in ("temporal", "both")
     hand = str(rng.choice(["left", "right"]))
@@ -292,7 +346,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         objects, target = _pick_place_scene(rng, spatial, kinds, camera_x)
         appliance = None
         person = np.array([1.55, float(np.clip(target.position[1], -0.25, 0.25)) - (0.18 if hand == "right" else -0.18), 0.0])
-        contact = target.centre + np.array([0.05, 0, 0.0])
+        contact = target.centre
         instruction = _instruction(rng, target, kinds)
     elif photos:
         # The drawn fridge beside the table, its front to the camera, the demonstrator standing at its handle
@@ -326,7 +380,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         person = np.array([1.6, handle[1] + (0.45 if hand == "left" else 0.2), 0.0])
         contact = handle
         instruction = [str(rng.choice(["Open the {}.", "Could you open the {}?", "Now I open the {}"])).format(spoken)]
-    demo = _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x)
+    demo = _script(rng, kin, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x)
     if appliance is not None and appliance.drawn:
         demo.wall = KITCHEN_WALL
     if duration > demo.duration:
@@ -354,17 +408,25 @@ def hash_condition(condition: str) -> int:
     return {"clean": 0, "spatial": 1, "temporal": 2, "both": 3}[condition]
 
 
-def _script(rng, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x) -> Demo:  # type: ignore[no-untyped-def]
+def _script(rng, kin, scenario, condition, instruction, person, hand, objects, target, appliance, centre, temporal, camera_x) -> Demo:  # type: ignore[no-untyped-def]
+    """The hands' tracks. ``centre`` is the target's centre or the handle's; the hand meets its surface."""
     tracks = {side: Track() for side in ("left", "right")}
     for side in tracks:
         tracks[side].key(0.0, _rest(person, side))
     t = float(rng.uniform(0.8, 1.3))
     main = tracks[hand]
     main.key(t, _rest(person, hand))
+    # Where the fingertip meets the surface, coming from the demonstrator's side, and where the hand comes to rest.
+    u = centre - _rest(person, hand)
+    if appliance is None:
+        u[2] = 0.0
+    u = u / np.linalg.norm(u)
+    surface = centre - u * (HANDLE_RADIUS if appliance is not None else target.size[0])
+    grip = surface + u * kin.overshoot_m
     if temporal:
         # A fake reach toward the target's area, stopping short, then back.
-        toward = contact - _rest(person, hand)
-        stop = contact - toward / np.linalg.norm(toward) * rng.uniform(0.16, 0.26) + np.array([0, rng.uniform(-0.08, 0.08), 0.08])
+        toward = surface - _rest(person, hand)
+        stop = surface - toward / np.linalg.norm(toward) * rng.uniform(0.16, 0.26) + np.array([0, rng.uniform(-0.08, 0.08), 0.08])
         t += rng.uniform(0.8, 1.1)
         main.key(t, stop)
         t += rng.uniform(0.3, 0.6)
@@ -373,37 +435,39 @@ def _script(rng, scenario, condition, instruction, person, hand, objects, target
         main.key(t, _rest(person, hand))
         t += rng.uniform(0.2, 0.5)
         main.key(t, _rest(person, hand))
-    t += rng.uniform(1.0, 1.4)  # one smooth reach over the table, decelerating into contact
-    main.key(t, contact, arc=float(rng.uniform(0.06, 0.12)))
-    grasp_t = t
-    t += rng.uniform(0.3, 0.6)  # the hand closes before the object moves
-    main.key(t, contact)
+    reach_from = t
+    t += rng.uniform(1.0, 1.4)  # one smooth reach over the table, decelerating into the grip
+    main.key(t, grip, arc=float(rng.uniform(0.06, 0.12)))
+    t += kin.grasp_pause_s  # the hand closes before the object moves
+    main.key(t, grip)
     carry = Track()
     if appliance is None:
         start = target.centre
         dest = _placed_visibly(rng, objects, np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]), 0.32, camera_x)
         dest_centre = dest + target.centre - np.array([target.position[0], target.position[1], TABLE_Z])
-        carry.key(grasp_t, start)
         carry.key(t, start)
         lift = float(rng.uniform(0.12, 0.2))
         t += rng.uniform(1.3, 1.9)
         carry.key(t, dest_centre, arc=lift)
-        main.key(t, dest_centre + contact - start, arc=lift)
+        main.key(t, dest_centre + grip - start, arc=lift)
     else:
-        carry.key(grasp_t, np.zeros(3))
         carry.key(t, np.zeros(3))
         t0 = t
         t += rng.uniform(1.4, 2.0)
         carry.key(t, np.array([appliance.max_angle, 0, 0]))
+        hold = grip - appliance.handle(0.0)
         for s in np.linspace(0, 1, 9)[1:]:
             ts = t0 + s * (t - t0)
-            main.key(ts, appliance.handle(float(carry.at(ts)[0])))
+            angle = float(carry.at(ts)[0])
+            main.key(ts, appliance.handle(angle) + rotation_about(np.array([0, 0, 1.0]), angle) @ hold)
     rest_t = t
-    t += rng.uniform(0.3, 0.6)  # the hand opens after the object comes to rest
+    t += kin.release_pause_s  # the hand opens after the object comes to rest
     main.key(t, main.points[-1])
-    release_t = t
+    away = -u.copy()
+    away[2] = 0.0
+    away = away / max(float(np.linalg.norm(away)), 1e-9)
     t += rng.uniform(0.4, 0.6)
-    main.key(t, main.points[-1] + np.array([0.10, 0, 0.12]))
+    main.key(t, main.points[-1] + 0.14 * away + np.array([0, 0, 0.12]))
     t += rng.uniform(0.6, 0.9)
     main.key(t, _rest(person, hand))
     if temporal:
@@ -416,7 +480,7 @@ def _script(rng, scenario, condition, instruction, person, hand, objects, target
         main.key(t, _rest(person, hand))
         # Unrelated movement of the other hand, during the manipulation.
         other = tracks[_other(hand)]
-        t1 = float(rng.uniform(grasp_t - 1.0, rest_t - 1.0))
+        t1 = float(rng.uniform(carry.times[0] - 1.0 - kin.grasp_pause_s, rest_t - 1.0))
         head = person + np.array([-0.05, 0.18 if _other(hand) == "right" else -0.18, 1.55])
         other.key(max(t1, 0.2), _rest(person, _other(hand)))
         other.key(max(t1, 0.2) + 0.8, head)
@@ -427,8 +491,26 @@ def _script(rng, scenario, condition, instruction, person, hand, objects, target
         tracks[side].key(t, tracks[side].points[-1])
     shirt = SHIRTS[int(rng.integers(len(SHIRTS)))]
     bystander = np.array([2.6, float(rng.uniform(-1.0, 1.0)), 0.0]) if temporal else None
-    return Demo(scenario, condition, instruction, t, person, tracks, objects, target, appliance, hand,
-                grasp_t, release_t, carry, shirt, bystander)
+    demo = Demo(scenario, condition, instruction, t, person, tracks, objects, target, appliance, hand,
+                0.0, 0.0, carry, shirt, kin, bystander)
+    demo.grasp_t, demo.release_t = _contact_span(demo, reach_from, rest_t)
+    return demo
+
+
+def _contact_span(d: Demo, reach_from: float, rest_t: float) -> tuple[float, float]:
+    """The truth: the first moment the fingertip touches the surface, and the last (on a 1 ms grid).
+
+    The same definition whatever the kinematics: contact is the true
+    fingertip within TOUCH_M of the object's (or handle's) surface.
+    """
+    track = d.hands[d.hand]
+    ts = np.arange(reach_from, d.duration, 0.001)
+    sd = np.array([d.surface_distance(track.at(t), t) for t in ts])
+    touching = sd <= TOUCH_M
+    grasp = ts[int(np.argmax(touching))]
+    after = np.flatnonzero((ts >= rest_t) & ~touching)
+    release = ts[int(after[0]) - 1] if len(after) else ts[-1]
+    return float(grasp), float(release)
 
 
 def body_joints(person: Array, tips: dict[str, Array]) -> Array:

@@ -22,7 +22,7 @@ import numpy as np
 from foa_cli.geometry import Array, apply, invert, make_transform, matrix_to_quat, rotation_about
 from foa_cli.recording.writer import RecordingWriter, header
 from foa_cli.synth import demo as demo_mod
-from foa_cli.synth import fronts
+from foa_cli.synth import fronts, tracker
 from foa_cli.synth.render import Buffers, Camera, Primitive, draw, empty_buffers, shade
 
 BASE_NS = 1_760_000_000_000_000_000
@@ -38,7 +38,7 @@ class SynthOptions:
     width: int = 640
     height: int = 360
     rate_hz: float = 5.0
-    skeleton_hz: float = 15.0
+    skeleton_hz: float = 0.0  # 0: 15 or 30 Hz, drawn per recording (the Azure Kinect body tracker runs at up to 30)
     colour_format: str = "raw"  # raw (bgra8 Image) or jpeg (CompressedImage)
     detections: bool = True
     transcript: bool = True
@@ -257,22 +257,50 @@ def _dynamic_prims(d: demo_mod.Demo, t: float) -> list[Primitive]:
     return prims
 
 
+def skeleton_rate(d: demo_mod.Demo, opts: SynthOptions) -> float:
+    """The body tracker's rate: the options', or the one drawn for this demonstration."""
+    return opts.skeleton_hz if opts.skeleton_hz > 0 else d.kinematics.skeleton_hz
+
+
+HAND_JOINTS = {"left": (8, 9, 10), "right": (15, 16, 17)}  # hand, hand tip, thumb (Azure Kinect)
+HANDTIP = {"left": 9, "right": 16}
+
+
 def _skeleton_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], seed: int) -> Iterator[tuple[int, str, str, dict[str, Any]]]:
+    """The body tracker's output: every joint with a real tracker's jitter, the hand tips off the fingertips,
+    runs of only-inferred hand joints, and dropped frames (figures: synth/tracker.py)."""
     rng = np.random.default_rng([seed, 12])
+    noise = tracker.TrackerNoise()
     depth_T_world = invert(r["world_T_base"] @ r["base_T_depth"])
-    n = int(d.duration * opts.skeleton_hz)
-    phase = 0.013
-    for i in range(n + 1):
-        t = i / opts.skeleton_hz + phase
-        if rng.random() < 0.03:  # the tracker drops a sample now and then
+    hz = skeleton_rate(d, opts)
+    times = np.arange(int(d.duration * hz) + 1) / hz + 0.013
+    bodies = [(1, np.stack([demo_mod.body_joints(d.person, _tips(d, t)) for t in times]))]
+    if d.bystander is not None:
+        bodies.append((2, np.stack([_bystander_joints(d.bystander, t) for t in times])))
+    offset = np.array(d.kinematics.tip_offset_m)
+    observed = []
+    for body_id, joints in bodies:
+        seen = joints.copy()
+        if body_id == 1:
+            for side in ("left", "right"):
+                seen[:, HANDTIP[side]] += offset
+        speed = np.linalg.norm(np.gradient(joints, times, axis=0), axis=2)  # n x 32
+        for j in range(joints.shape[1]):
+            seen[:, j] += noise.jitter(rng, speed[:, j])
+        for side in ("left", "right"):
+            inferred = noise.inferred(rng, len(times), hz)
+            error = noise.inferred_error(rng, inferred, hz)
+            for j in HAND_JOINTS[side]:
+                seen[:, j] += error
+        observed.append((body_id, seen))
+    dropped = rng.random(len(times)) < noise.dropped_share
+    for i, t in enumerate(times):
+        if dropped[i]:
             continue
         stamp = BASE_NS + int(round(t * 1e9))
-        bodies = [(1, demo_mod.body_joints(d.person, _tips(d, t)))]
-        if d.bystander is not None:
-            bodies.append((2, _bystander_joints(d.bystander, t)))
         markers = []
-        for body_id, joints in bodies:
-            local = apply(depth_T_world, joints) + rng.normal(0, 0.005, joints.shape)
+        for body_id, seen in observed:
+            local = apply(depth_T_world, seen[i])
             for j, p in enumerate(local):
                 markers.append(_marker(stamp, body_id * 100 + j, p))
         yield stamp + int(rng.uniform(30e6, 60e6)), "/body_tracking_data", "visualization_msgs/MarkerArray", {"markers": markers}
@@ -303,17 +331,23 @@ def _transcript_stream(d: demo_mod.Demo) -> Iterator[tuple[int, str, str, dict[s
         yield BASE_NS + int(t * 1e9), "/transcript", "std_msgs/String", {"data": text}
 
 
+DEFINITION = ("grasp: the first moment the true fingertip touches the target's surface (the handle's, to open); "
+              "release: the last moment it touches it")
+
+
 def truth(d: demo_mod.Demo, name: str, seed: int, opts: SynthOptions) -> dict[str, Any]:
     """The sidecar ground truth (schema foa.truth/v1); no pipeline stage reads it."""
     def when(t: float) -> dict[str, Any]:
         return {"stamp_ns": BASE_NS + int(round(t * 1e9)), "t": round(t, 6)}
 
-    tip_t = np.arange(0, d.duration, 1 / opts.skeleton_hz) + 0.013
+    tip_t = np.arange(0, d.duration, 1 / skeleton_rate(d, opts)) + 0.013
     out: dict[str, Any] = {
         "schema": "foa.truth/v1", "recording": name, "scenario": d.scenario, "condition": d.condition,
         "seed": seed, "frame": "world", "start_ns": BASE_NS, "instruction": " ".join(d.instruction),
         "task": "pick-place" if d.scenario == "pick-place" else "rotate-linkage",
-        "hand": d.hand, "grasp": when(d.grasp_t), "release": when(d.release_t), "synth": dataclasses.asdict(opts),
+        "hand": d.hand, "grasp": when(d.grasp_t), "release": when(d.release_t), "definition": DEFINITION,
+        "kinematics": {**dataclasses.asdict(d.kinematics), "skeleton_hz": skeleton_rate(d, opts)},
+        "synth": dataclasses.asdict(opts),
         "objects": [{"id": o.ident, "class_id": o.class_id, "color": o.colour,
                      "position": [round(float(v), 6) for v in o.centre]} for o in d.objects],
         "handtip": {"hand": d.hand, "stamps_ns": [BASE_NS + int(round(t * 1e9)) for t in tip_t],
@@ -344,7 +378,7 @@ def already_written(scenario: str, condition: str, seed: int, out: Path, opts: S
 
 def synthesize(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> dict[str, Any]:
     """Write one recording to ``out`` (atomically) and its truth beside it; returns the truth."""
-    d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration)
+    d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration, opts.skeleton_hz)
     r = rig(opts.width, opts.height, view_of(scenario, opts.photos))
     streams = [_camera_stream(d, opts, r, seed), _skeleton_stream(d, opts, r, seed), _tf_stream(d, r)]
     if opts.transcript:
