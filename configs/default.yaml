@@ -152,6 +152,7 @@ detect:
   hold_s: 0.15                 # (float) the hold: this far either side of the stillest moment near Eq. 1's T_i
   closure_m: 0.015             # (float) how much farther from the surface than in the hold the fingertip is when it first touches (the fingers' closing travel)
   noise_k: 2.5                 # (float) or this many times the hold's jitter (robust), when larger
+  closure_max_s: 0.3           # (float) the window is at most this long: the fingers close (or open) within it; a surface crossing farther from the approach's end is cut to it
   contact_margin_m: 0.03       # (float) the hand's dwell lasts while it stays within this of its position at the closest approach
   onset: min-jerk              # (str) min-jerk: the approach ends where a minimum-jerk fit of its deceleration ends (and the departure begins where its fit begins); margin: the ends of the dwell
   smooth_samples: 3            # (int) median filter over hand-object distance samples

@@ -124,6 +124,7 @@ class DetectConfig:
     surface_window_s: float
     hold_s: float
     closure_m: float
+    closure_max_s: float
     noise_k: float
 
 

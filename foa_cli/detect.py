@@ -298,6 +298,8 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
         if touch is not None:
             # The fingertip meets the object between reaching the surface and the hand's rest; which, the
             # recording cannot tell (see the README): surface takes the first, window the middle.
+            # The fingers close (or open) within closure_max_s of the hand's rest: a crossing farther off is cut to it.
+            touch = float(np.clip(touch, kin - cfg.closure_max_s, kin + cfg.closure_max_s))
             window = (min(touch, kin), max(touch, kin))
             event = touch if cfg.contact == "surface" else 0.5 * (window[0] + window[1])
             rule = cfg.contact

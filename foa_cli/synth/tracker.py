@@ -102,9 +102,9 @@ def real_tracks(folder: Path) -> list[tuple[Array, Array, np.ndarray]]:
 
 
 # Measured on the seven real recordings (python -m foa_cli.synth.tracker shared/fixtures/real/kinect-v2-skeleton):
-# still 1.5 mm robust, 3.3 mm std; moving 4.4 mm robust, 8.2 mm std; 8% of hand-tip samples inferred, in runs of
-# 16 samples on average (1 to 75); 1.4% of frames dropped, one at a time. See the README's tracker table.
-REAL = Figures(0.0015, 0.0033, 0.0044, 0.0082, 0.08, 16.0, 0.014)
+# still 2.5 mm robust, 4.1 mm std; moving 5.8 mm robust, 9.3 mm std (per axis); 8.2% of hand-tip samples inferred,
+# in runs of 25.8 samples (0.86 s) on average; 1.3% of frames dropped, one at a time. See the README's tracker table.
+REAL = Figures(0.0025, 0.0041, 0.0058, 0.0093, 0.082, 25.8, 0.013)
 
 
 @dataclass(frozen=True)
@@ -117,10 +117,10 @@ class TrackerNoise:
     number of samples; while inferred, the joint drifts and jitters more.
     """
 
-    core_still: float = 0.0011
-    core_moving: float = 0.0034
-    tail_factor: float = 4.0  # the tail's scale, in cores
-    tail_share: float = 0.12
+    core_still: float = 0.0017
+    core_moving: float = 0.0042
+    tail_factor: float = 5.0  # the tail's scale, in cores
+    tail_share: float = 0.2
     inferred_share: float = REAL.inferred_share
     inferred_run_s: float = REAL.inferred_run_mean / 30.0
     inferred_scale: float = 0.012

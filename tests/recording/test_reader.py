@@ -187,7 +187,9 @@ def test_positions_agree_with_the_truth_within_1cm(synth_recording: Callable[...
     tip = JOINT_NAMES.index(f"HANDTIP_{truth['hand'].upper()}")
     stamps = np.array(truth["handtip"]["stamps_ns"], dtype=np.int64)
     got = sk.sample(tip, stamps, max_gap_ns=int(0.25e9))
-    err = np.linalg.norm(got - np.array(truth["handtip"]["xyz"]), axis=1)
+    # The truth is the true fingertip; the tracker's hand tip sits tip_offset_m from it (and jitters).
+    expected = np.array(truth["handtip"]["xyz"]) + np.array(truth["kinematics"]["tip_offset_m"])
+    err = np.linalg.norm(got - expected, axis=1)
     assert np.nanmedian(err) < 0.01
     # The skeleton is in depth_camera_link: read it as if it were rgb_camera_link and it is off by centimetres.
     raw_tf = rec.to_env("rgb_camera_link", int(stamps[0])) @ np.linalg.inv(rec.to_env("depth_camera_link", int(stamps[0])))

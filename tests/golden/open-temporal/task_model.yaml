@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: caf978759c420881
+inputs_sha256: 6788a61dc8a753a0
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -13,36 +13,36 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000005126333333
-    t: 5.126333
+    stamp_ns: 1760000005029847382
+    t: 5.029847
     location:
     - 8
-    - -6
+    - -5
     - 5
     position:
-    - 1.2394
-    - -0.7506
-    - 0.8247
+    - 1.2493
+    - -0.7413
+    - 0.8182
   release:
-    stamp_ns: 1760000007566333333
-    t: 7.566333
+    stamp_ns: 1760000007383657016
+    t: 7.383657
     location:
     - 5
     - -2
     - 5
     position:
-    - 0.7703
-    - -0.2437
-    - 0.8193
+    - 0.7707
+    - -0.2447
+    - 0.8188
   circle:
     centre:
-    - 0.6805
-    - -0.7977
-    - 0.8697
-    radius: 0.5722
+    - 0.6753
+    - -0.8194
+    - 0.8634
+    radius: 0.6073
     axis:
-    - -0.0174
-    - -0.0156
-    - 0.9997
-    angle: 1.3156
-    rms_m: 0.0061
+    - 0.027
+    - 0.0482
+    - -0.9985
+    angle: 1.2733
+    rms_m: 0.01

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 53ae7b63dbde1016
+inputs_sha256: 063ba38bded9436f
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -13,36 +13,36 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000004706333333
-    t: 4.706333
+    stamp_ns: 1760000004542404147
+    t: 4.542404
     location:
     - 14
     - -9
     - 6
     position:
-    - 2.1209
-    - -1.213
-    - 0.9809
+    - 2.1242
+    - -1.2119
+    - 0.978
   release:
-    stamp_ns: 1760000007293000000
-    t: 7.293
+    stamp_ns: 1760000007147774460
+    t: 7.147774
     location:
     - 9
-    - -7
+    - -6
     - 6
     position:
-    - 1.4845
-    - -0.9801
-    - 0.9762
+    - 1.484
+    - -0.8346
+    - 0.9758
   circle:
     centre:
-    - 1.4945
-    - -1.5318
-    - 0.9641
-    radius: 0.7025
+    - 1.5182
+    - -1.501
+    - 0.9886
+    radius: 0.6821
     axis:
-    - -0.0025
-    - -0.007
-    - 1.0
-    angle: 1.1122
-    rms_m: 0.0049
+    - 0.0143
+    - 0.0214
+    - 0.9997
+    angle: 1.1491
+    rms_m: 0.0076
