@@ -379,7 +379,8 @@ def _surface_contact(secs: Array, tips: Array, still: int, dets: NDArray[np.int6
     whatever the tracker's hand tip and the unseen back add: the offset is
     the recording's own. Contact begins where ``s`` first comes within
     ``closure_m`` (or ``noise_k`` times the hold's jitter, when larger) of
-    ``s_hold``: the fingers meet the object while the hand still closes in.
+    ``s_hold``: the fingers meet the object while the hand still closes in;
+    or where it crossed the surface itself, when it rests deeper inside.
     None when the surface is unknown or never crossed that way.
     """
     keep = np.isin(loc.surf_det, dets)
@@ -397,7 +398,9 @@ def _surface_contact(secs: Array, tips: Array, still: int, dets: NDArray[np.int6
         return None
     s_hold = float(np.median(s[hold]))
     jitter = 1.4826 * float(np.median(np.abs(s[hold] - s_hold)))
-    level = s_hold + max(cfg.closure_m, cfg.noise_k * jitter)
+    # Within the closure of the hold's distance, but never inside the surface: a tip that rests deeper in it
+    # than the closure met the surface where it crossed it.
+    level = max(s_hold + max(cfg.closure_m, cfg.noise_k * jitter), 0.0)
     step = -1 if grasp else 1
     k = still
     while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= level:

@@ -108,10 +108,12 @@ def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path
         g, r = bsn.predict(net, bsn.Sequence(seq["stamps_ns"], seq["x"]))
         outcomes.append(outcome(recording_name(rec_path), truth, "bsn", {"stamp_ns": g}, {"stamp_ns": r}))
     rows = summarise(outcomes)
+    by_kinematics = summarise([o for o in outcomes if o.kinematics], "kinematics")
     doc = {"schema": "foa.eval/v1", "data": str(data), "model": str(model) if model else None, "rows": rows,
-           "outcomes": [o.__dict__ for o in outcomes]}
+           "by_kinematics": by_kinematics, "outcomes": [o.__dict__ for o in outcomes]}
     artifacts.write_atomic(report / "report.json", (json.dumps(doc, indent=2) + "\n").encode())
-    artifacts.write_atomic(report / "report.md", markdown_table(rows).encode())
+    md = markdown_table(rows) + ("\n" + markdown_table(by_kinematics, "kinematics") if by_kinematics else "")
+    artifacts.write_atomic(report / "report.md", md.encode())
     figure = report / "fig7_errors.png"
     artifacts.write_atomic(figure, histogram_figure(outcomes))
     return rows, report / "report.json"

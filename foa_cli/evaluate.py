@@ -37,6 +37,7 @@ class Outcome:
     hand_ok: Optional[bool]
     release_pos_err: Optional[float]
     error: str = ""
+    kinematics: str = ""  # the synthesizer's kinematic variant (truth "kinematics": contact, tracker rate)
 
 
 def truth_of(rec: Path) -> Optional[dict[str, Any]]:
@@ -55,7 +56,9 @@ def outcome(rec: str, truth: dict[str, Any], method: str, grasp: Optional[dict[s
     target = truth.get("target", {})
     if release is not None and release.get("position") is not None and "release_position" in target:
         pos = float(np.linalg.norm(np.array(release["position"]) - np.array(target["release_position"])))
-    return Outcome(rec, truth["scenario"], truth["condition"], method, g, r, hand, pos, error)
+    kin = truth.get("kinematics") or {}
+    variant = f"{kin['contact']} {kin['skeleton_hz']:g} Hz" if "contact" in kin else ""
+    return Outcome(rec, truth["scenario"], truth["condition"], method, g, r, hand, pos, error, variant)
 
 
 def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]:
@@ -82,15 +85,15 @@ def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Opt
     return event(result.grasp), event(result.release)
 
 
-def summarise(outcomes: list[Outcome]) -> list[dict[str, Any]]:
-    """Per scenario, condition and method: the figures of the report."""
+def summarise(outcomes: list[Outcome], group: str = "condition") -> list[dict[str, Any]]:
+    """Per scenario, condition (or ``group="kinematics"``: kinematic variant) and method: the figures of the report."""
     groups: dict[tuple[str, str, str], list[Outcome]] = {}
     for o in outcomes:
-        groups.setdefault((o.scenario, o.condition, o.method), []).append(o)
+        groups.setdefault((o.scenario, getattr(o, group), o.method), []).append(o)
     rows = []
     order = {c: i for i, c in enumerate(CONDITIONS)}
-    for (scenario, condition, method), items in sorted(groups.items(), key=lambda kv: (kv[0][0], order.get(kv[0][1], 9), kv[0][2])):
-        row: dict[str, Any] = {"scenario": scenario, "condition": condition, "method": method, "recordings": len(items),
+    for (scenario, condition, method), items in sorted(groups.items(), key=lambda kv: (kv[0][0], order.get(kv[0][1], 9), kv[0][1], kv[0][2])):
+        row: dict[str, Any] = {"scenario": scenario, group: condition, "method": method, "recordings": len(items),
                                "failures": sum(1 for o in items if o.grasp_err is None or o.release_err is None)}
         for key in ("grasp", "release"):
             errs = [getattr(o, f"{key}_err") for o in items]
@@ -121,16 +124,17 @@ def table_cells(row: dict[str, Any]) -> list[str]:
     def pct(v: Optional[float]) -> str:
         return "—" if v is None else f"{100 * v:.0f}%"
 
-    cells = [row["scenario"], row["condition"], row["method"], str(row["recordings"]), str(row["failures"])]
+    cells = [row["scenario"], row.get("condition", row.get("kinematics", "")), row["method"], str(row["recordings"]), str(row["failures"])]
     for key in ("grasp", "release"):
         cells += [num(row[f"{key}_median_abs_s"]), num(row[f"{key}_p90_abs_s"]), pct(row[f"{key}_within_0.1"]),
                   pct(row[f"{key}_within_0.2"]), num(row[f"{key}_median_signed_s"])]
     return cells + [pct(row["hand_accuracy"]), num(row["release_position_median_m"])]
 
 
-def markdown_table(rows: list[dict[str, Any]]) -> str:
+def markdown_table(rows: list[dict[str, Any]], group: str = "condition") -> str:
     """The report's rows as a Markdown table (report.md), for a README or a paper's notes."""
-    lines = ["| " + " | ".join(TABLE_HEAD) + " |", "|" + "---|" * len(TABLE_HEAD)]
+    head = [group if h == "condition" else h for h in TABLE_HEAD]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     lines += ["| " + " | ".join(table_cells(r)) + " |" for r in rows]
     return "\n".join(lines) + "\n"
 

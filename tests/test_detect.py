@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -128,3 +130,52 @@ def test_task_groups_merge_verbs_of_one_task() -> None:
     cup = {"name": "cup", "attributes": {}}
     groups = task_group([{"verb": "pick", "object": cup, "type": "pick-place"}, {"verb": "place", "object": cup, "type": "pick-place"}])
     assert [(g["type"], g["verbs"]) for g in groups] == [("pick-place", ["pick", "place"])]
+
+
+def _reach_scene(overshoot: float) -> tuple[Locations, np.ndarray, np.ndarray, dict[str, np.ndarray], float, float]:
+    """A cup of radius 4 cm seen from the camera at the origin; the hand reaches it from behind in one
+    minimum-jerk movement that ends ``overshoot`` past the cup's back surface (the fingers closing).
+
+    Returns the scene, the moment the fingertip meets the surface and the moment the hand comes to rest.
+    """
+    from foa_cli.geometry import min_jerk
+
+    centre, radius = np.array([1.0, 0.0, 0.8]), 0.04
+    theta = np.linspace(-1.3, 1.3, 9)
+    front = np.array([[centre[0] - radius * np.cos(a), radius * np.sin(a), z] for a in theta for z in (0.76, 0.8, 0.84)])
+    frames = np.arange(0, 8 * S, S // 5)
+    start_x, rest_x, t0, t_rest = 1.5, centre[0] + radius - overshoot, 2.0, 3.2
+    keep = frames / S < t_rest + 0.4  # the cup is carried away after the hold
+    stamps = frames[keep]
+    n = len(stamps)
+    loc = Locations(stamps, np.full(n, radius), np.arange(n), np.tile(np.floor(centre / 0.15).astype(np.int64), (n, 1)),
+                    np.tile(centre - np.array([radius * 0.8, 0, 0]), (n, 1)), np.repeat(np.arange(n), len(front)),
+                    np.tile(front, (n, 1)), np.zeros((n, 3)))
+    hand_t = np.arange(0, 8 * S, S // 30)
+    s = np.clip((hand_t / S - t0) / (t_rest - t0), 0, 1)
+    x = start_x + (rest_x - start_x) * min_jerk(s)
+    right = np.stack([x, np.zeros_like(x), np.full_like(x, 0.8)], axis=1)
+    right[hand_t / S > t_rest + 0.4] = [1.5, 0.3, 1.0]  # carried off: far from where the cup stood
+    left = np.tile(np.array([1.4, -0.4, 0.9]), (len(hand_t), 1))
+    touch = float(hand_t[np.argmax(x <= centre[0] + radius)] / S)
+    return loc, frames, hand_t, {"left": left, "right": right}, touch, t_rest
+
+
+def test_the_grasp_is_found_at_contact_not_where_the_deceleration_ends(cfg: Config) -> None:
+    loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.04)
+    assert rest - touch >= 0.24  # they differ by a quarter of a second
+    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect)).grasp
+    assert grasp is not None and grasp.kind == "grasp" and grasp.rule == "window"
+    assert abs(grasp.event_ns / S - touch) <= 0.15
+    assert grasp.window_ns[0] / S == pytest.approx(touch, abs=0.06)  # the surface's reach is the contact itself
+    # The rule it replaced, the end of the approach, misses contact by about the difference.
+    still = dataclasses.replace(cfg.detect, contact="stillness")
+    late = choose(candidates(loc, frames, hand_t, hands, still)).grasp
+    assert late is not None and late.event_ns / S - touch >= 0.18
+
+
+def test_a_hand_that_stops_on_the_surface_is_in_contact_when_it_stops(cfg: Config) -> None:
+    loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.0)
+    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect)).grasp
+    assert grasp is not None
+    assert abs(grasp.event_ns / S - touch) <= 0.15
