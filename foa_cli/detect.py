@@ -36,6 +36,7 @@ from foa_cli.config import DetectConfig
 from foa_cli.geometry import Array, min_jerk
 
 HANDS = ("left", "right")
+DEFINITION = "grasp: the first moment the hand touches the target; release: the last moment it touches it"
 
 
 @dataclass(frozen=True)

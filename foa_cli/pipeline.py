@@ -18,7 +18,7 @@ import yaml
 
 from foa_cli import __version__, artifacts
 from foa_cli.config import Config
-from foa_cli.detect import Candidate, Locations, candidates, choose
+from foa_cli.detect import DEFINITION, Candidate, Locations, candidates, choose
 from foa_cli.encode import position_parameters, task_group
 from foa_cli.errors import ArtifactError, DetectionError, NoTargetError, UsageError
 from foa_cli.measure import DetectionTable, Progress, classes_of, detector_name, measure_recording
@@ -280,7 +280,8 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
         result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect))
         klass = sel_doc["target_class"]
         doc = {"foa_version": __version__, "inputs_sha256": key, "recording": rec.name, "frame": rec.env_frame,
-               "target": sel_doc["target"], "grasp": _event(rec, result.grasp), "release": _event(rec, result.release),
+               "target": sel_doc["target"], "definition": DEFINITION, "contact_rule": cfg.detect.contact,
+               "grasp": _event(rec, result.grasp), "release": _event(rec, result.release),
                "candidates": [_candidate_doc(rec, c, klass) for c in sorted(result.candidates, key=lambda c: (c.stamp_ns, c.hand, c.voxel))],
                "closest_m": _closest(loc, tips)}
         artifacts.write_json(path, "foa.detect/v1", doc)
