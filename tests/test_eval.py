@@ -30,5 +30,10 @@ def test_eval_reports_every_method_scenario_and_condition(tmp_path: Path, capsys
     assert all(r["recordings"] == 1 for r in foa)
     assert sum(r["grasp_within_0.2"] for r in foa) >= 5  # most of the eight recordings
     assert (tmp_path / "report" / "fig7_errors.png").read_bytes()[:4] == b"\x89PNG"
-    table = (tmp_path / "report" / "report.md").read_text().splitlines()
+    first, _, second = (tmp_path / "report" / "report.md").read_text().partition("\n\n")
+    table = first.splitlines()
     assert len(table) == 2 + len(report["rows"]) and table[2].startswith("| open | clean | bsn | 1 |")
+    # The second table: timing per kinematic variant, every recording counted once per method.
+    variants = second.splitlines()
+    assert variants[0].startswith("| scenario | kinematics |") and len(variants) == 2 + len(report["by_kinematics"])
+    assert sum(r["recordings"] for r in report["by_kinematics"] if r["method"] == "verbal-foa") == 8
