@@ -27,7 +27,7 @@ Beyond the paper:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,6 +51,12 @@ class Locations:
     surf_det: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))  # per surface point: its detection
     surf_xyz: Array = field(default_factory=lambda: np.zeros((0, 3)))  # a sample of each detection's depth points (env, m)
     det_cam: Array = field(default_factory=lambda: np.zeros((0, 3)))  # per target detection: the camera's origin (env, m)
+
+
+def surface_of(arrays: dict[str, NDArray[Any]], index: NDArray[np.int64]) -> tuple[NDArray[np.int64], Array, Array]:
+    """Locations' surface fields from detections.npz's columns, for the detections that ``index`` numbers (-1: left out)."""
+    kept = index[arrays["surf_det"]] >= 0
+    return index[arrays["surf_det"][kept]], arrays["surf_xyz"][kept], arrays["cam_xyz"][index >= 0]
 
 
 @dataclass(frozen=True)
@@ -310,7 +316,7 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
                 end = max(event, float(secs[still]))
     base = int(st[0])
     span = (base + int(round(window[0] * 1e9)), base + int(round(window[1] * 1e9)))
-    return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, int(st[0]) + int(round(start * 1e9)), int(st[0]) + int(round(end * 1e9)), float(d[i]), pb, pa, kind,
+    return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, base + int(round(start * 1e9)), base + int(round(end * 1e9)), float(d[i]), pb, pa, kind,
                      (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span)
 
 

@@ -18,7 +18,7 @@ from typing import Any, Optional
 import numpy as np
 
 from foa_cli.config import Config
-from foa_cli.detect import Locations, candidates, choose
+from foa_cli.detect import Locations, candidates, choose, surface_of
 from foa_cli.recording.types import Skeleton
 
 CONDITIONS = ("clean", "spatial", "temporal", "both")
@@ -67,8 +67,7 @@ def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Opt
     keep = (every[arrays["occ_det"]]) & (arrays["occ_count"] >= cfg.detect.min_voxel_points)
     index = np.full(len(every), -1, dtype=np.int64)
     index[np.flatnonzero(every)] = np.arange(int(every.sum()))
-    surf = index[arrays["surf_det"]] >= 0
-    surface = (index[arrays["surf_det"][surf]], arrays["surf_xyz"][surf], arrays["cam_xyz"][every])
+    surface = surface_of(arrays, index)
     if cfg.detect.location == "centroid":
         loc = Locations(arrays["stamp_ns"][every], arrays["extent"][every], np.arange(int(every.sum())),
                         arrays["voxel"][every] if "voxel" in arrays else np.floor(arrays["xyz"][every] / cfg.select.voxel_size_m).astype(np.int64),

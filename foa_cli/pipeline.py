@@ -18,7 +18,7 @@ import yaml
 
 from foa_cli import __version__, artifacts
 from foa_cli.config import Config
-from foa_cli.detect import DEFINITION, Candidate, Locations, candidates, choose
+from foa_cli.detect import DEFINITION, Candidate, Locations, candidates, choose, surface_of
 from foa_cli.encode import position_parameters, task_group
 from foa_cli.errors import ArtifactError, DetectionError, NoTargetError, UsageError
 from foa_cli.measure import DetectionTable, Progress, classes_of, detector_name, measure_recording
@@ -241,9 +241,8 @@ def _locations(arrays: dict[str, Any], cfg: Config) -> Locations:
         keep = (index[arrays["occ_det"]] >= 0) & (arrays["occ_count"] >= cfg.detect.min_voxel_points)
         obs_det = index[arrays["occ_det"][keep]]
         obs_voxel, obs_centroid = arrays["occ_voxel"][keep], arrays["occ_centroid"][keep]
-    surf = index[arrays["surf_det"]] >= 0
     return Locations(arrays["stamp_ns"][target], arrays["extent"][target], obs_det, obs_voxel, obs_centroid,
-                     index[arrays["surf_det"][surf]], arrays["surf_xyz"][surf], arrays["cam_xyz"][target])
+                     *surface_of(arrays, index))
 
 
 def _event(rec: Recording, c: Optional[Candidate]) -> Optional[dict[str, Any]]:

@@ -336,9 +336,9 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
     """
     kinds = PHOTO_KINDS if photos else KINDS
     camera_x = 0.45 if photos and scenario == "pick-place" else 0.0  # where record.rig puts the head camera
-    rng = np.random.default_rng([seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition)])
-    kin = Kinematics.draw(np.random.default_rng([seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition), 77]),
-                          skeleton_hz, 0.04 if scenario == "pick-place" else 0.035)
+    stream = [seed, {"pick-place": 1, "open": 2}[scenario], hash_condition(condition)]
+    rng = np.random.default_rng(stream)
+    kin = Kinematics.draw(np.random.default_rng([*stream, 77]), skeleton_hz, 0.04 if scenario == "pick-place" else 0.035)
     spatial = condition in ("spatial", "both")
     temporal = condition in ("temporal", "both")
     hand = str(rng.choice(["left", "right"]))

@@ -263,7 +263,7 @@ def skeleton_rate(d: demo_mod.Demo, opts: SynthOptions) -> float:
 
 
 HAND_JOINTS = {"left": (8, 9, 10), "right": (15, 16, 17)}  # hand, hand tip, thumb (Azure Kinect)
-HANDTIP = {"left": 9, "right": 16}
+HANDTIP = {side: joints[1] for side, joints in HAND_JOINTS.items()}
 
 
 def _skeleton_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], seed: int) -> Iterator[tuple[int, str, str, dict[str, Any]]]:
