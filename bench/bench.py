@@ -75,18 +75,21 @@ def _run_rss(args: list[str]) -> tuple[float, int]:
 
 def _stage_times(path: Path, out: Path, detector: str) -> tuple[dict[str, float], bool]:
     """Seconds per stage of foa run (parse excluded: it does not depend on the recording's length)."""
-    from foa_cli import pipeline
-    from foa_cli.nlp import load_backend
-    from foa_cli.parse import LanguageParser
+    from foa_cli.stages.detect.stage import detect_recording
+    from foa_cli.stages.encode.stage import encode_recording
+    from foa_cli.stages.parse.stage import parse_recording
+    from foa_cli.stages.select.stage import select_recording
+    from foa_cli.stages.parse.backends import load_backend
+    from foa_cli.stages.parse.parser import LanguageParser
 
     cfg = load_config()
-    pipeline.parse_recording(lambda: LanguageParser(load_backend("spacy"), cfg.parse), "spacy", cfg, path, out, None, force=True)
+    parse_recording(lambda: LanguageParser(load_backend("spacy"), cfg.parse), "spacy", cfg, path, out, None, force=True)
     times = {}
-    times["select"], _ = _timed(lambda: pipeline.select_recording(cfg, path, out, detector, force=True))
+    times["select"], _ = _timed(lambda: select_recording(cfg, path, out, detector, force=True))
     t0 = time.perf_counter()
     try:
-        times["detect"], _ = _timed(lambda: pipeline.detect_recording(cfg, path, out, force=True))
-        times["encode"], _ = _timed(lambda: pipeline.encode_recording(cfg, path, out, force=True))
+        times["detect"], _ = _timed(lambda: detect_recording(cfg, path, out, force=True))
+        times["encode"], _ = _timed(lambda: encode_recording(cfg, path, out, force=True))
     except FoaError as err:  # timed all the same; reported as not found
         console.print(f"[yellow]{err}[/yellow]")
         times.setdefault("detect", time.perf_counter() - t0)

@@ -156,6 +156,16 @@ detect:
   contact_margin_m: 0.03       # (float) the hand's dwell lasts while it stays within this of its position at the closest approach
   onset: min-jerk              # (str) min-jerk: the approach ends where a minimum-jerk fit of its deceleration ends (and the departure begins where its fit begins); margin: the ends of the dwell
   smooth_samples: 3            # (int) median filter over hand-object distance samples
+  # The hand's dwell and the approach's end (onset: min-jerk):
+  speed_tol_mps: 0.05          # (float) speed jitter tolerated while walking back from the dwell to the approach's peak speed (m/s; above the tracker's moving jitter, 6-9 mm a sample)
+  max_reach_s: 2.0             # (float) the deceleration fitted is at most this long (a reach lasts about 1 s)
+  still_search_s: 1.0          # (float) the dwell is the stillest moment within this of Eq. 1's closest approach (a carried object's centre can pass the voxel's mid-reach)
+  still_half_s: 0.15           # (float) stillness is the tip's spread over this either side of a sample
+  dwell_seed_s: 0.1            # (float) the dwell's centre is first taken over this either side of the stillest moment
+  # Choosing among candidates:
+  credible_dwell_s: 0.3        # (float) a candidate whose hand dwelt less than this is discounted in proportion: a passing hand closes on nothing
+  strong_share: 0.6            # (float) of candidates sharing a dwell, those with this share of the best credibility compete on distance
+  pair_overlap_s: 0.1          # (float) a release's dwell may begin this much before its grasp's ends (tracker jitter at the dwell's ends)
 
 encode:
   waypoint_spacing_m: 0.05     # (float) the pick-place trajectory is discretized to waypoints this far apart

@@ -11,10 +11,10 @@ import dataclasses
 import difflib
 import hashlib
 import json
-import sys
 import types
 import typing
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 from typing import Any, Optional, Union
 
@@ -22,9 +22,9 @@ import yaml
 
 from foa_cli.errors import ConfigError
 
-DEFAULTS_PATH = Path(__file__).resolve().parent.parent / "configs" / "default.yaml"
-# A non-editable install carries the defaults as data files (pyproject: share/foa).
-_PACKAGED_DEFAULTS = Path(sys.prefix) / "share" / "foa" / "default.yaml"
+# The defaults ship inside the package (foa_cli/default.yaml, a link to configs/default.yaml in the source tree),
+# so that an installed wheel finds them without the source tree.
+DEFAULTS_RESOURCE = "default.yaml"
 
 
 @dataclass(frozen=True)
@@ -126,6 +126,14 @@ class DetectConfig:
     closure_m: float
     closure_max_s: float
     noise_k: float
+    speed_tol_mps: float
+    max_reach_s: float
+    still_search_s: float
+    still_half_s: float
+    dwell_seed_s: float
+    credible_dwell_s: float
+    strong_share: float
+    pair_overlap_s: float
 
 
 @dataclass(frozen=True)
@@ -158,7 +166,10 @@ class Config:
 
 
 def _defaults_file() -> Path:
-    return DEFAULTS_PATH if DEFAULTS_PATH.exists() else _PACKAGED_DEFAULTS
+    resource = resources.files("foa_cli") / DEFAULTS_RESOURCE
+    if not resource.is_file():
+        raise ConfigError(f"{resource}: foa's default config is missing from the package; reinstall foa")
+    return Path(str(resource))
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:

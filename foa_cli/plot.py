@@ -14,9 +14,9 @@ import numpy as np  # noqa: E402
 
 from foa_cli import artifacts  # noqa: E402
 from foa_cli.config import Config  # noqa: E402
-from foa_cli.detect import existence_window, smooth_existence  # noqa: E402
 from foa_cli.geometry import apply, invert  # noqa: E402
 from foa_cli.recording.reader import Recording  # noqa: E402
+from foa_cli.stages.detect.events import existence_window, smooth_existence  # noqa: E402
 
 
 def _save(fig: Any, path: Path) -> None:

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from foa_cli.config import Config
-from foa_cli.detect import Candidate, Locations, candidates, choose, smooth_existence
-from foa_cli.encode import fit_circle, task_group, waypoints
+from foa_cli.stages.detect.events import Candidate, candidates, choose, smooth_existence
+from foa_cli.stages.detect.locations import Locations
+from foa_cli.stages.encode.templates import fit_circle, task_group, waypoints
 
 S = 1_000_000_000
 
@@ -50,7 +51,7 @@ def _scene(grasp_s: float = 3.0, release_s: float = 6.0) -> tuple[Locations, np.
 
 def test_grasp_and_release_are_found_where_contact_begins_and_ends(cfg: Config) -> None:
     loc, frames, hand_t, hands = _scene()
-    result = choose(candidates(loc, frames, hand_t, hands, cfg.detect))
+    result = choose(candidates(loc, frames, hand_t, hands, cfg.detect), cfg.detect)
     assert result.grasp is not None and result.release is not None
     assert result.grasp.hand == "right" and result.release.hand == "right"
     assert result.grasp.event_ns / S == pytest.approx(3.0, abs=0.1)
@@ -84,11 +85,11 @@ def _cand(kind: str, start: float, end: float, hand: str = "right", pb: float = 
     return Candidate((0, 0, 0), hand, int(start * S), int(start * S), int(end * S), 0.05, pb, pa, kind, (0.0, 0.0, 0.0), 5)
 
 
-def test_a_release_before_the_grasp_is_not_paired_with_it() -> None:
+def test_a_release_before_the_grasp_is_not_paired_with_it(cfg: Config) -> None:
     early_release = _cand("release", 1.0, 1.5)
     grasp = _cand("grasp", 3.0, 3.5)
     late_release = dataclass_replace(_cand("release", 6.0, 6.5), pb=0.3, pa=0.6)
-    result = choose([early_release, grasp, late_release])
+    result = choose([early_release, grasp, late_release], cfg.detect)
     assert result.grasp is grasp and result.release is late_release
 
 
@@ -98,11 +99,11 @@ def dataclass_replace(c: Candidate, **kw: float) -> Candidate:
     return dataclasses.replace(c, p_before=kw.get("pb", c.p_before), p_after=kw.get("pa", c.p_after))
 
 
-def test_the_same_hand_is_preferred() -> None:
+def test_the_same_hand_is_preferred(cfg: Config) -> None:
     grasp = _cand("grasp", 3.0, 3.5, hand="left")
     right_release = _cand("release", 6.0, 6.5, hand="right")
     left_release = dataclass_replace(_cand("release", 6.0, 6.5, hand="left"), pb=0.4, pa=0.6)
-    result = choose([grasp, right_release, left_release])
+    result = choose([grasp, right_release, left_release], cfg.detect)
     assert result.release is left_release
 
 
@@ -164,18 +165,18 @@ def _reach_scene(overshoot: float) -> tuple[Locations, np.ndarray, np.ndarray, d
 def test_the_grasp_is_found_at_contact_not_where_the_deceleration_ends(cfg: Config) -> None:
     loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.04)
     assert rest - touch >= 0.24  # they differ by a quarter of a second
-    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect)).grasp
+    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect), cfg.detect).grasp
     assert grasp is not None and grasp.kind == "grasp" and grasp.rule == "window"
     assert abs(grasp.event_ns / S - touch) <= 0.15
     assert grasp.window_ns[0] / S == pytest.approx(touch, abs=0.06)  # the surface's reach is the contact itself
     # The rule it replaced, the end of the approach, misses contact by about the difference.
     still = dataclasses.replace(cfg.detect, contact="stillness")
-    late = choose(candidates(loc, frames, hand_t, hands, still)).grasp
+    late = choose(candidates(loc, frames, hand_t, hands, still), still).grasp
     assert late is not None and late.event_ns / S - touch >= 0.18
 
 
 def test_a_hand_that_stops_on_the_surface_is_in_contact_when_it_stops(cfg: Config) -> None:
     loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.0)
-    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect)).grasp
+    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect), cfg.detect).grasp
     assert grasp is not None
     assert abs(grasp.event_ns / S - touch) <= 0.15

@@ -11,10 +11,10 @@ from hypothesis import strategies as st
 
 from foa_cli.config import load_config
 from foa_cli.errors import FoaError, RecordingError
-from foa_cli.nlp import SpacyBackend
-from foa_cli.parse import LanguageParser
 from foa_cli.recording import mcapio
 from foa_cli.recording.reader import Recording
+from foa_cli.stages.parse.backends import SpacyBackend
+from foa_cli.stages.parse.parser import LanguageParser
 from tests.conftest import SAMPLES
 from tests.test_cli import run
 

@@ -11,9 +11,9 @@ import pytest
 
 from foa_cli.config import Config
 from foa_cli.errors import ParserError
-from foa_cli.nlp import SpacyBackend, StanzaBackend, load_backend, stanza_available
-from foa_cli.parse import LanguageParser
-from foa_cli.parse_bench import load_alfred, load_tsv, score
+from foa_cli.eval.parse_bench import load_alfred, load_tsv, score
+from foa_cli.stages.parse.backends import SpacyBackend, StanzaBackend, load_backend, stanza_available
+from foa_cli.stages.parse.parser import LanguageParser
 from tests.conftest import ROOT, SAMPLES, SHARED, needs_shared
 from tests.test_cli import run
 

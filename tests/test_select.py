@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from foa_cli.config import ConfigError, load_config
-from foa_cli.parse import Target
-from foa_cli.select import hysteresis, match_class, select_target
+from foa_cli.stages.parse.parser import Target
+from foa_cli.stages.select.foa import hysteresis, match_class, select_target
 
 S = 1_000_000_000
 

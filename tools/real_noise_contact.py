@@ -23,8 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from foa_cli.config import load_config
-from foa_cli.detect import Locations, candidates, choose
 from foa_cli.geometry import min_jerk
+from foa_cli.stages.detect.events import candidates, choose
+from foa_cli.stages.detect.locations import Locations
 from foa_cli.synth.tracker import HANDTIPS_V2, local_fit, read_v2_csv
 
 S = 1_000_000_000
@@ -88,7 +89,7 @@ def main() -> None:
             errs = []
             for k in range(args.trials):
                 loc, frames, hand_t, hands, touch = trial(rng, noise, overshoot, 15.0 if k % 2 else 30.0)
-                g = choose(candidates(loc, frames, hand_t, hands, detect)).grasp
+                g = choose(candidates(loc, frames, hand_t, hands, detect), detect).grasp
                 if g is not None:
                     errs.append(g.event_ns / S - touch)
             e = np.abs(np.array(errs))

@@ -17,9 +17,12 @@ from rich.console import Console
 from rich.table import Table
 
 from foa_cli import __version__
-from foa_cli import pipeline as stages
 from foa_cli.config import Config, load_config
 from foa_cli.errors import FoaError, UsageError
+from foa_cli.stages.detect import stage as detect_stage
+from foa_cli.stages.encode import stage as encode_stage
+from foa_cli.stages.parse import stage as parse_stage
+from foa_cli.stages.select import stage as select_stage
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Verbal focus-of-attention task models from recorded demonstrations.")
 out = Console(width=None if sys.stdout.isatty() else 160)
@@ -65,7 +68,7 @@ def inspect_cmd(
     salvage: bool = typer.Option(False, "--salvage", help="Read the readable part of a truncated file."),
 ) -> None:
     """Topics, types, counts, rates, duration, and which roles were found."""
-    from foa_cli.inspection import inspect
+    from foa_cli.recording.inspection import inspect
     from foa_cli.recording.reader import Recording
 
     info = inspect(Recording(recording, cfg().recording, salvage=salvage or None))
@@ -95,8 +98,8 @@ class ParserName(str, Enum):
 
 
 def _language_parser(name: Optional[ParserName]):  # type: ignore[no-untyped-def]
-    from foa_cli.nlp import load_backend
-    from foa_cli.parse import LanguageParser
+    from foa_cli.stages.parse.backends import load_backend
+    from foa_cli.stages.parse.parser import LanguageParser
 
     resolved = cfg()
     return LanguageParser(load_backend(name.value if name else resolved.parse.backend), resolved.parse)
@@ -117,16 +120,16 @@ def parse_cmd(
         if recording is not None or text is not None:
             raise UsageError("foa parse: --from-file takes neither a recording nor --text")
         lp = _language_parser(parser)
-        for line in stages.parse_lines(lp, cfg(), from_file):
+        for line in parse_stage.parse_lines(lp, cfg(), from_file):
             sys.stdout.write(line + "\n")
         return
     if recording is None:
         if text is None:
             raise UsageError("foa parse: give a recording, --text \"...\", or --from-file FILE")
-        sys.stdout.write(json.dumps(stages.parse_text(_language_parser(parser), cfg(), text), indent=2) + "\n")
+        sys.stdout.write(json.dumps(parse_stage.parse_text(_language_parser(parser), cfg(), text), indent=2) + "\n")
         return
     resolved = cfg()
-    path, doc, _ = stages.parse_recording(lambda: _language_parser(parser), _backend_name(parser), resolved,
+    path, doc, _ = parse_stage.parse_recording(lambda: _language_parser(parser), _backend_name(parser), resolved,
                                           recording, output, text, force=True)
     target = doc["target"]
     what = f"target {target['name']} {target['attributes'] or ''}".rstrip() if target else "no target"
@@ -134,10 +137,9 @@ def parse_cmd(
 
 
 def _backend_name(name: Optional[ParserName]) -> str:
-    from foa_cli.nlp import stanza_available
+    from foa_cli.stages.parse.backends import resolve_backend
 
-    chosen = name.value if name else cfg().parse.backend
-    return ("stanza" if stanza_available() else "spacy") if chosen == "auto" else chosen
+    return resolve_backend(name.value if name else cfg().parse.backend)
 
 
 class DetectorName(str, Enum):
@@ -174,7 +176,7 @@ def select_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, detector
     """The object selector: the target's locations (paper III-B-2) into select.npz and select.json."""
     progress, update = _frames_progress(recording)
     with progress:
-        doc = stages.select_recording(cfg(), recording, output, detector.value if detector else None, force, update)
+        doc = select_stage.select_recording(cfg(), recording, output, detector.value if detector else None, force, update)
     out.print(f"select: {doc['attribute_foa']} of {doc['detections']} detections are the target "
               f"({doc['target_class']} {doc['target']['attributes'] or ''}) in {len(doc['voxels'])} voxels, "
               f"detector {doc['detector']}", highlight=False)
@@ -183,7 +185,7 @@ def select_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, detector
 @app.command("detect")
 def detect_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, force: bool = FORCE_OPT) -> None:
     """The grasp-release detector (paper III-B-3) into detect.json."""
-    doc = stages.detect_recording(cfg(), recording, output, force)
+    doc = detect_stage.detect_recording(cfg(), recording, output, force)
     out.print(_events_line(doc), highlight=False)
 
 
@@ -196,7 +198,7 @@ def _events_line(doc: dict) -> str:  # type: ignore[type-arg]
 @app.command("encode")
 def encode_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, force: bool = FORCE_OPT) -> None:
     """The task-model encoder (paper III-C) into task_model.yaml."""
-    doc = stages.encode_recording(cfg(), recording, output, force)
+    doc = encode_stage.encode_recording(cfg(), recording, output, force)
     out.print(f"encode: {', '.join(t['type'] for t in doc['tasks'])} -> {output / doc['recording'] / 'task_model.yaml'}",
               highlight=False)
 
@@ -211,13 +213,13 @@ def run_cmd(
 ) -> None:
     """parse -> select -> detect -> encode into OUT/NAME/, skipping stages whose inputs did not change."""
     resolved = cfg()
-    _, parsed, fresh = stages.parse_recording(lambda: _language_parser(parser), _backend_name(parser), resolved,
+    _, parsed, fresh = parse_stage.parse_recording(lambda: _language_parser(parser), _backend_name(parser), resolved,
                                               recording, output, text, force)
     progress, update = _frames_progress(recording)
     with progress:
-        sel = stages.select_recording(resolved, recording, output, detector.value if detector else None, force, update)
-    det = stages.detect_recording(resolved, recording, output, force)
-    model = stages.encode_recording(resolved, recording, output, force)
+        sel = select_stage.select_recording(resolved, recording, output, detector.value if detector else None, force, update)
+    det = detect_stage.detect_recording(resolved, recording, output, force)
+    model = encode_stage.encode_recording(resolved, recording, output, force)
     target = parsed["target"]
     out.print(f"parse: {parsed['verbs']} target {target['name']} {target['attributes'] or ''}{'' if fresh else ' (cached)'}",
               highlight=False)
@@ -238,7 +240,7 @@ def parse_bench_cmd(
     """Accuracy per field of the language parser, and its speed."""
     import time
 
-    from foa_cli.parse_bench import load_alfred, load_tsv, score
+    from foa_cli.eval.parse_bench import load_alfred, load_tsv, score
 
     t0 = time.perf_counter()
     lp = _language_parser(parser)
@@ -314,8 +316,8 @@ def eval_cmd(
     """The paper's comparison (section IV): verbal FoA against the no-FoA and BSN baselines."""
     from rich.progress import Progress
 
-    from foa_cli.eval_runner import evaluate_dataset
-    from foa_cli.evaluate import TABLE_HEAD, table_cells
+    from foa_cli.eval.outcome import TABLE_HEAD, table_cells
+    from foa_cli.eval.runner import evaluate_dataset
 
     if model is None and Path("models/bsn.pt").exists():
         model = Path("models/bsn.pt")
@@ -339,7 +341,7 @@ def eval_train_cmd(
     epochs: int = typer.Option(300, "--epochs"),
 ) -> None:
     """Train the BSN-style baseline of foa eval."""
-    from foa_cli.eval_runner import train_dataset
+    from foa_cli.eval.runner import train_dataset
 
     n = train_dataset(cfg(), data, model, model.parent / "train-runs", jobs, epochs)
     out.print(f"trained on {n} recordings: wrote {model}", highlight=False)
@@ -351,10 +353,11 @@ def plot_cmd(
     recording: Optional[Path] = typer.Option(None, "--recording", help="The recording (default: the one that made the artifacts)."),
 ) -> None:
     """PNG figures like the paper's Fig. 3 and Fig. 4, and the frames at grasp and release."""
+    from foa_cli import pipeline
     from foa_cli.plot import plot
     from foa_cli.recording.reader import Recording
 
-    rec_path = recording or stages.source_of(folder)
+    rec_path = recording or pipeline.source_of(folder)
     for path in plot(Recording(rec_path, cfg().recording), cfg(), folder):
         out.print(f"wrote {path}", highlight=False)
 
@@ -464,12 +467,14 @@ def main() -> None:
     except typer.Abort:
         err.print("[bold red]aborted[/]")
         sys.exit(130)
-    except Exception as e:  # click's usage errors, and anything unexpected
-        import click
-
-        if isinstance(e, click.ClickException):
-            e.show()
-            sys.exit(e.exit_code)
+    except typer.TyperException as e:  # click's (typer's own copy) usage errors: the message, the usage line, exit 2
+        show = getattr(e, "show", None)
+        if callable(show):
+            show()
+        else:
+            err.print(f"[bold red]error:[/] {e}", highlight=False, soft_wrap=True)
+        sys.exit(int(getattr(e, "exit_code", 2)))
+    except Exception as e:  # anything unexpected
         if debug:
             raise
         err.print(f"[bold red]internal error:[/] {type(e).__name__}: {e} (run with --debug for the traceback)",

@@ -1,15 +1,14 @@
-"""The object selector (paper III-B-2): the target-object-location FoA.
+"""Measuring one detection (paper III-B-2), whatever the instruction.
 
-Each detection is measured once, whatever the instruction: its dominant colour
-in HSV, and its 3D points from the depth inside its box through the
-intrinsics and TF. The target-name and attribute FoA then keep the target's
-detections, which are mapped to voxels.
+Its dominant colour in HSV, and its 3D points from the depth inside its box
+through the intrinsics and TF, summarised as a mean position, an extent, the
+voxels it occupies and a sample of its surface.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Protocol
+from typing import Optional
 
 import cv2
 import numpy as np
@@ -17,7 +16,6 @@ from numpy.typing import NDArray
 
 from foa_cli.config import SelectConfig
 from foa_cli.geometry import Array, apply
-from foa_cli.parse import Target
 
 COLOR_LABELS = ("red", "yellow", "green", "cyan", "blue", "magenta", "black", "white")
 _GREY = 8
@@ -209,99 +207,3 @@ def voxel_of(xyz: Array, size: float) -> NDArray[np.int64]:
     ok = np.all(np.isfinite(xyz), axis=-1)
     out[ok] = np.floor(np.asarray(xyz)[ok] / size).astype(np.int64)
     return out
-
-
-def match_class(target: Target, classes: list[str], synonyms: dict[str, str]) -> Optional[str]:
-    """The detector class the target-name FoA means: the name, its head noun, then its words."""
-    names = [target.name, target.name.split()[-1], *target.name.split()[:-1]]
-    for name in names:
-        for candidate in (name, synonyms.get(name), name[:-1] if name.endswith("s") else None):
-            if candidate and candidate in classes:
-                return candidate
-    return None
-
-
-def color_mask(colors: NDArray[np.str_], wanted: Optional[object]) -> NDArray[np.bool_]:
-    """The attribute FoA: detections whose colour is the one said (any of a list)."""
-    if not wanted:
-        return np.ones(len(colors), bool)
-    allowed = [wanted] if isinstance(wanted, str) else list(wanted)  # type: ignore[call-overload]
-    return np.isin(colors, allowed)
-
-
-class DetectionLike(Protocol):
-    """The columns of measure.DetectionTable that the FoA reads."""
-
-    stamp_ns: NDArray[np.int64]
-    class_id: NDArray[np.str_]
-    score: NDArray[np.float64]
-    color: NDArray[np.str_]
-    xyz: Array
-    extent: NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class Selection:
-    """The target-object-location FoA: which detections are the target, and their voxels."""
-
-    target_class: str
-    name_mask: NDArray[np.bool_]  # the target's class when confident, and every detection counted by hysteresis
-    color_mask: NDArray[np.bool_]
-    target_mask: NDArray[np.bool_]
-    kept: NDArray[np.bool_]  # confident detections of every class, and the target's counted weak ones
-    voxel: NDArray[np.int64]  # N x 3, of each detection's mean position
-
-
-def hysteresis(stamp_ns: NDArray[np.int64], xyz: Array, strong: NDArray[np.bool_], weak: NDArray[np.bool_],
-               radius: float | Array, gap_ns: int) -> NDArray[np.bool_]:
-    """Strong detections, and the weak ones that continue them (as ByteTrack keeps low-score boxes on a track).
-
-    A weak detection counts when it lies within ``radius`` (one for all, or
-    each detection's own) of a counted one at most ``gap_ns`` away in time;
-    counting is chained forwards and backwards in time until nothing changes,
-    so a weak run that touches a strong detection at either end counts whole.
-    """
-    radii = np.broadcast_to(np.asarray(radius, dtype=np.float64), strong.shape)
-    counted = strong.copy()
-    if not (weak & ~strong).any() or not strong.any():
-        return counted
-    idx = np.flatnonzero(strong | weak)
-    order = idx[np.argsort(stamp_ns[idx], kind="stable")]
-    changed = True
-    while changed:
-        changed = False
-        for seq in (order, order[::-1]):
-            recent: list[int] = []  # counted detections within gap_ns of the current one, oldest first
-            for i in seq:
-                recent = [j for j in recent if abs(int(stamp_ns[i]) - int(stamp_ns[j])) <= gap_ns]
-                if not counted[i] and recent and float(np.min(np.linalg.norm(xyz[recent] - xyz[i], axis=1))) <= radii[i]:
-                    counted[i] = changed = True
-                if counted[i]:
-                    recent.append(int(i))
-    return counted
-
-
-def select_target(table: DetectionLike, target: Target, target_class: str, cfg: SelectConfig) -> Selection:
-    """Filter by the target-name FoA, then the attribute FoA (paper Fig. 3 b).
-
-    Detections of the target's class scoring at least ``cfg.min_score`` are
-    confident. The target's weaker detections (down to ``cfg.weak_score``), and
-    those of the classes the detector mistakes it for (``cfg.confusions``, at
-    any score from ``cfg.weak_score``), count by hysteresis: only where they
-    continue the confident ones: within ``cfg.weak_radius_m`` of them, or
-    ``cfg.weak_radius_extent`` of the object's extent when that is larger (a
-    fridge's mean position moves farther than a cup's as its door swings and
-    its box changes).
-    """
-    has_3d = np.all(np.isfinite(table.xyz), axis=1)
-    confident = table.score >= cfg.min_score
-    names = table.class_id == target_class
-    confused = np.isin(table.class_id, list(cfg.confusions.get(target_class, ())))
-    colours = color_mask(table.color, target.attributes.get("color"))
-    candidate = colours & has_3d & (table.score >= cfg.weak_score)
-    weak = candidate & ((names & ~confident) | confused)
-    radius = np.maximum(cfg.weak_radius_m, cfg.weak_radius_extent * np.nan_to_num(table.extent))
-    target_mask = hysteresis(table.stamp_ns, table.xyz, candidate & names & confident, weak,
-                             radius, int(round(cfg.weak_gap_s * 1e9)))
-    return Selection(target_class, (names & confident) | target_mask, colours, target_mask,
-                     confident | target_mask, voxel_of(table.xyz, cfg.voxel_size_m))

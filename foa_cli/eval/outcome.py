@@ -18,8 +18,9 @@ from typing import Any, Optional
 import numpy as np
 
 from foa_cli.config import Config
-from foa_cli.detect import Locations, candidates, choose, surface_of
 from foa_cli.recording.types import Skeleton
+from foa_cli.stages.detect.events import candidates, choose
+from foa_cli.stages.detect.locations import locations
 
 CONDITIONS = ("clean", "spatial", "temporal", "both")
 
@@ -64,19 +65,9 @@ def outcome(rec: str, truth: dict[str, Any], method: str, grasp: Optional[dict[s
 def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]:
     """The grasp-release detector over every detected object with a 3D position (no FoA filter)."""
     every = np.all(np.isfinite(arrays["xyz"]), axis=1) & (arrays["score"] >= cfg.select.min_score)
-    keep = (every[arrays["occ_det"]]) & (arrays["occ_count"] >= cfg.detect.min_voxel_points)
-    index = np.full(len(every), -1, dtype=np.int64)
-    index[np.flatnonzero(every)] = np.arange(int(every.sum()))
-    surface = surface_of(arrays, index)
-    if cfg.detect.location == "centroid":
-        loc = Locations(arrays["stamp_ns"][every], arrays["extent"][every], np.arange(int(every.sum())),
-                        arrays["voxel"][every] if "voxel" in arrays else np.floor(arrays["xyz"][every] / cfg.select.voxel_size_m).astype(np.int64),
-                        arrays["xyz"][every], *surface)
-    else:
-        loc = Locations(arrays["stamp_ns"][every], arrays["extent"][every], index[arrays["occ_det"][keep]],
-                        arrays["occ_voxel"][keep], arrays["occ_centroid"][keep], *surface)
+    loc = locations(arrays, every, cfg.select.voxel_size_m, cfg.detect)
     tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
-    result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect))
+    result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect), cfg.detect)
 
     def event(c: Any) -> Optional[dict[str, Any]]:
         return None if c is None else {"stamp_ns": c.event_ns, "hand": c.hand, "position": list(c.position)}

@@ -10,22 +10,26 @@ from typing import Any, Optional
 
 import numpy as np
 
-from foa_cli import artifacts, bsn, pipeline
+from foa_cli import artifacts, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import FoaError, UsageError
-from foa_cli.evaluate import Outcome, histogram_figure, markdown_table, no_foa, outcome, summarise, truth_of
+from foa_cli.eval import bsn
+from foa_cli.eval.outcome import Outcome, histogram_figure, markdown_table, no_foa, outcome, summarise, truth_of
 from foa_cli.recording.reader import find_recordings, recording_name
 from foa_cli.recording.types import Skeleton
+from foa_cli.stages.detect.stage import detect_recording
+from foa_cli.stages.parse.backends import load_backend, resolve_backend
+from foa_cli.stages.parse.parser import LanguageParser
+from foa_cli.stages.parse.stage import parse_recording
+from foa_cli.stages.select.stage import measured_detections, select_recording
 
-_PARSER: dict[str, Any] = {}
+_PARSER: dict[str, LanguageParser] = {}
 
 
-def _parser(cfg: Config) -> Any:
+def _parser(cfg: Config) -> LanguageParser:
+    """The language parser of ``parse.backend``, loaded once per worker process."""
     if "lp" not in _PARSER:
-        from foa_cli.nlp import load_backend
-        from foa_cli.parse import LanguageParser
-
-        _PARSER["lp"] = LanguageParser(load_backend("spacy"), cfg.parse)
+        _PARSER["lp"] = LanguageParser(load_backend(cfg.parse.backend), cfg.parse)
     return _PARSER["lp"]
 
 
@@ -37,9 +41,9 @@ def _one(args: tuple[Config, Path, Path]) -> tuple[list[Outcome], Optional[dict[
     name = recording_name(rec_path)
     results = []
     try:
-        pipeline.parse_recording(lambda: _parser(cfg), "spacy", cfg, rec_path, out, None)
-        pipeline.select_recording(cfg, rec_path, out)
-        det = pipeline.detect_recording(cfg, rec_path, out)
+        parse_recording(lambda: _parser(cfg), resolve_backend(cfg.parse.backend), cfg, rec_path, out, None)
+        select_recording(cfg, rec_path, out)
+        det = detect_recording(cfg, rec_path, out)
         results.append(outcome(name, truth, "verbal-foa", det["grasp"], det["release"]))
     except FoaError as err:
         results.append(outcome(name, truth, "verbal-foa", None, None, str(err)))
@@ -57,7 +61,7 @@ def _one(args: tuple[Config, Path, Path]) -> tuple[list[Outcome], Optional[dict[
 def _measured(cfg: Config, rec_path: Path, out: Path) -> tuple[dict[str, Any], Skeleton]:
     """Every detection, measured (cached in detections.npz), and the skeleton; what select read is not read again."""
     rec = pipeline.shared_recording(rec_path, cfg)
-    table, _, _ = pipeline.measured_detections(rec, cfg, None, out, False)
+    table, _, _ = measured_detections(rec, cfg, None, out, False)
     return table.arrays(), rec.skeleton()
 
 

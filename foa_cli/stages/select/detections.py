@@ -20,7 +20,7 @@ from foa_cli.errors import DetectionError, RecordingError
 from foa_cli.geometry import apply, invert
 from foa_cli.recording.reader import Recording
 from foa_cli.recording.types import Frame, Skeleton
-from foa_cli.select import body_points, measure
+from foa_cli.stages.select.measure import body_points, measure
 
 Progress = Optional[Callable[[int], None]]
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any, Optional, Union
 
 from foa_cli.errors import UsageError
-from foa_cli.parse import LanguageParser, ParseResult
+from foa_cli.stages.parse.parser import LanguageParser, ParseResult
 
 
 @dataclass(frozen=True)

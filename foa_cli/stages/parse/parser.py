@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any, Optional, Union
 
 from foa_cli.config import ParseConfig
-from foa_cli.nlp import Backend, ParserInfo, Token, describe
+from foa_cli.stages.parse.backends import Backend, ParserInfo, Token, describe
 
 SCHEMA = "foa.parse/v1"
 _REFERRING = {"it", "them", "this", "that", "these", "those"}

@@ -131,15 +131,18 @@ class StanzaBackend:
         return out
 
 
+def resolve_backend(name: str) -> str:
+    """The backend that ``name`` stands for: auto is stanza where its models exist, else spaCy."""
+    if name == "auto":
+        return "stanza" if stanza_available() else "spacy"
+    if name not in ("stanza", "spacy"):
+        raise ParserError(f"unknown parser {name!r}; use auto, stanza or spacy")
+    return name
+
+
 def load_backend(name: str) -> Backend:
     """The backend named ``name`` (auto: stanza where its models exist, else spaCy)."""
-    if name == "stanza":
-        return StanzaBackend()
-    if name == "spacy":
-        return SpacyBackend()
-    if name == "auto":
-        return StanzaBackend() if stanza_available() else SpacyBackend()
-    raise ParserError(f"unknown parser {name!r}; use auto, stanza or spacy")
+    return StanzaBackend() if resolve_backend(name) == "stanza" else SpacyBackend()
 
 
 def describe(info: ParserInfo) -> dict[str, Any]:

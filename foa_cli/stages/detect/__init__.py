@@ -1,0 +1,1 @@
+"""detect (paper III-B-3): the grasp-release FoA, timed at contact."""

@@ -1,0 +1,233 @@
+"""The grasp-release detector (paper III-B-3): the grasp-release FoA.
+
+For every voxel holding more than one target detection, Eq. 1 gives the
+moment T_i each hand tip comes nearest to the target's position there; the
+target's existence probability in the voxel before and after T_i says whether
+that moment is a grasp, a release, or unrelated.
+
+Beyond the paper:
+- Eq. 1's argmin falls anywhere in the dwell while the hand holds a still
+  object. The grasp is taken where contact begins: where the hand's reach
+  into its dwell near T_i ends, by a minimum-jerk fit of the deceleration;
+  the release where the departure from its dwell begins.
+- ``location: points`` (the default) places the target by the voxels its depth
+  points occupy, not only by the voxel of their mean, so a large object (a
+  fridge) is near the handle the hand holds, and a door that swings away
+  empties the voxel it left. ``location: centroid`` is the paper's rule; then
+  the distance threshold grows by the object's extent.
+- Several grasp candidates: candidates of one hand that share a dwell are
+  one event; within it, the one where the hand came nearest
+  (among those with ``strong_share`` of the best credibility) stands for it. The release
+  is chosen with the grasp: the same hand, its dwell beginning after the
+  grasp's ends (one dwell is never both); of such pairs, the best-evidenced
+  wins. Without a pair, the best grasp and the best release stand alone (and
+  foa run refuses the task).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+from numpy.typing import NDArray
+
+from foa_cli.config import DetectConfig
+from foa_cli.geometry import Array
+from foa_cli.stages.detect.contact import dwell, median_filter, near_run, surface_reach
+from foa_cli.stages.detect.locations import Locations
+
+HANDS = ("left", "right")
+DEFINITION = "grasp: the first moment the hand touches the target; release: the last moment it touches it"
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One T_i of Eq. 1 with its classification."""
+
+    voxel: tuple[int, int, int]
+    hand: str
+    stamp_ns: int  # T_i: the closest approach
+    contact_start_ns: int
+    contact_end_ns: int
+    distance_m: float
+    p_before: float
+    p_after: float
+    kind: str  # grasp | release | unrelated
+    position: tuple[float, float, float]  # Obj_i: median of the target's positions in the voxel
+    detections: int
+    rule: str = "approach"  # how the event was timed: window, surface or approach (see DetectConfig.contact)
+    window_ns: tuple[int, int] = (0, 0)  # the event lies in this span: from the surface's reach to the approach's end
+
+    @property
+    def evidence(self) -> float:
+        """How clearly the existence probability changes at T_i, in the direction of its kind."""
+        sign = 1.0 if self.kind == "grasp" else -1.0
+        return sign * (self.p_before - self.p_after)
+
+    @property
+    def event_ns(self) -> int:
+        """The grasp's contact start, or the release's contact end."""
+        return self.contact_start_ns if self.kind == "grasp" else self.contact_end_ns
+
+
+@dataclass(frozen=True)
+class GraspRelease:
+    """The grasp-release FoA: the chosen grasp and release, and every candidate."""
+
+    grasp: Optional[Candidate]
+    release: Optional[Candidate]
+    candidates: list[Candidate]
+
+
+def existence_window(frame_stamps: NDArray[np.int64], cfg: DetectConfig) -> int:
+    """Frames in the smoothing window: 10% of the demonstration (paper Fig. 4), at most window_max_s.
+
+    The cap is beyond the paper: in a long recording where one manipulation
+    takes a few seconds, 10% of the whole would blur it away.
+    """
+    if len(frame_stamps) < 2:
+        return 1
+    rate = (len(frame_stamps) - 1) / max((int(frame_stamps[-1]) - int(frame_stamps[0])) / 1e9, 1e-9)
+    return max(1, int(round(min(cfg.window_fraction * len(frame_stamps), cfg.window_max_s * rate))))
+
+
+def smooth_existence(exists: Array, window: int) -> Array:
+    """Moving average of a 0/1 series over ``window`` samples (centred, edges renormalised)."""
+    if window <= 1:
+        return exists.astype(np.float64)
+    kernel = np.ones(window)
+    num = np.convolve(exists.astype(np.float64), kernel, mode="same")
+    den = np.convolve(np.ones(len(exists)), kernel, mode="same")
+    return num / den
+
+
+def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDArray[np.int64],
+               hands: dict[str, Array], cfg: DetectConfig) -> list[Candidate]:
+    """Every T_i of Eq. 1, for both hands and every voxel with more than one target detection."""
+    out: list[Candidate] = []
+    if len(loc.obs_det) == 0 or len(frame_stamps) == 0:
+        return out
+    window = existence_window(frame_stamps, cfg)
+    frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
+    voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
+    for v, voxel in enumerate(voxels):
+        rows = np.flatnonzero(inverse.ravel() == v)
+        dets = np.unique(loc.obs_det[rows])
+        if len(dets) < cfg.min_detections:
+            continue
+        obj = np.median(loc.obs_centroid[rows], axis=0)
+        exists = np.zeros(len(frame_stamps))
+        for d in dets:
+            idx = frame_index.get(int(loc.det_stamp_ns[d]))
+            if idx is not None:
+                exists[idx] = 1.0
+        prob = smooth_existence(exists, window)
+        limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
+        for hand in HANDS:
+            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, limit, cfg)
+            if c is not None:
+                out.append(c)
+    return out
+
+
+def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
+               stamps: NDArray[np.int64], tips: Array, frame_stamps: NDArray[np.int64], prob: Array, limit: float,
+               cfg: DetectConfig) -> Optional[Candidate]:
+    ok = np.all(np.isfinite(tips), axis=1)
+    if ok.sum() < 2:
+        return None
+    st, pos = stamps[ok], tips[ok]
+    d = median_filter(np.linalg.norm(pos - obj, axis=1), cfg.smooth_samples)
+    i = int(np.argmin(d))  # Eq. 1
+    if d[i] > limit:
+        return None
+    visit = near_run(d, i, limit - d[i])  # the samples of this visit: within the distance limit
+    secs = (st - st[0]) / 1e9
+    start, end, still = dwell(secs, pos, i, visit, cfg)
+    t = int(st[i])
+    before, after = prob[frame_stamps < t], prob[frame_stamps > t]
+    pb = float(before.mean()) if len(before) else float("nan")
+    pa = float(after.mean()) if len(after) else float("nan")
+    th = cfg.existence_threshold
+    kind, rule = "unrelated", "approach"
+    if pb >= th and pa < th:
+        kind = "grasp"
+    elif pb < th and pa >= th:
+        kind = "release"
+    kin = start if kind == "grasp" else end
+    window = (kin, kin)
+    if kind != "unrelated" and cfg.contact != "stillness":
+        # The object at rest: before a grasp, after a release (the paper's assumption 2: it does not move by itself).
+        side = dets[loc.det_stamp_ns[dets] < t] if kind == "grasp" else dets[loc.det_stamp_ns[dets] > t]
+        touch = surface_reach(secs, pos, still, side, loc, kind == "grasp", cfg)
+        if touch is not None:
+            # The fingertip meets the object between reaching the surface and the hand's rest; which, the
+            # recording cannot tell (see the README): surface takes the first, window the middle.
+            # The fingers close (or open) within closure_max_s of the hand's rest: a crossing farther off is cut to it.
+            touch = float(np.clip(touch, kin - cfg.closure_max_s, kin + cfg.closure_max_s))
+            window = (min(touch, kin), max(touch, kin))
+            event = touch if cfg.contact == "surface" else 0.5 * (window[0] + window[1])
+            rule = cfg.contact
+            if kind == "grasp":
+                start = min(event, float(secs[still]))
+            else:
+                end = max(event, float(secs[still]))
+    base = int(st[0])
+    span = (base + int(round(window[0] * 1e9)), base + int(round(window[1] * 1e9)))
+    return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, base + int(round(start * 1e9)), base + int(round(end * 1e9)), float(d[i]), pb, pa, kind,
+                     (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span)
+
+
+def credibility(c: Candidate, cfg: DetectConfig) -> float:
+    """Evidence, discounted when the hand did not dwell: a passing hand closes on nothing."""
+    dwell_s = (c.contact_end_ns - c.contact_start_ns) / 1e9
+    return c.evidence * min(1.0, dwell_s / cfg.credible_dwell_s)
+
+
+def _same_dwell(a: Candidate, b: Candidate) -> bool:
+    """Two candidates of one hand whose dwells overlap by half the shorter: one event."""
+    overlap = min(a.contact_end_ns, b.contact_end_ns) - max(a.contact_start_ns, b.contact_start_ns)
+    shorter = min(a.contact_end_ns - a.contact_start_ns, b.contact_end_ns - b.contact_start_ns)
+    return a.hand == b.hand and overlap >= 0.5 * max(shorter, 1)
+
+
+def _clusters(cands: list[Candidate]) -> list[list[Candidate]]:
+    """Candidates that share a dwell: one event of an object seen in several voxels."""
+    out: list[list[Candidate]] = []
+    for c in sorted(cands, key=lambda c: (c.hand, c.contact_start_ns, c.voxel)):
+        joined = [g for g in out if any(_same_dwell(m, c) for m in g)]
+        for g in joined[1:]:
+            joined[0].extend(g)
+            out.remove(g)
+        if joined:
+            joined[0].append(c)
+        else:
+            out.append([c])
+    return out
+
+
+def _best(group: list[Candidate], cfg: DetectConfig) -> tuple[Candidate, float]:
+    """The member where the hand came nearest, among the well-evidenced ones (the contact itself), and the event's credibility.
+
+    The event is as credible as its best-evidenced member, whichever member stands for it.
+    """
+    top = max(credibility(c, cfg) for c in group)
+    strong = [c for c in group if credibility(c, cfg) >= cfg.strong_share * top]
+    return min(strong, key=lambda c: (round(c.distance_m, 4), -round(credibility(c, cfg), 6), c.stamp_ns)), top
+
+
+def choose(cands: list[Candidate], cfg: DetectConfig) -> GraspRelease:
+    """The grasp and release that the evidence supports best, consistently ordered (see module doc)."""
+    grasps = [_best(g, cfg) for g in _clusters([c for c in cands if c.kind == "grasp"])]
+    releases = [_best(g, cfg) for g in _clusters([c for c in cands if c.kind == "release"])]
+    overlap_ns = int(round(cfg.pair_overlap_s * 1e9))
+    # The same hand, and the release's dwell begins after the grasp's ends: one dwell is never both.
+    pairs = [(g, r) for g in grasps for r in releases
+             if r[0].hand == g[0].hand and r[0].contact_start_ns >= g[0].contact_end_ns - overlap_ns
+             and r[0].contact_end_ns > g[0].contact_start_ns]
+    if pairs:
+        g, r = max(pairs, key=lambda p: (round(p[0][1] + p[1][1], 6), -p[0][0].distance_m - p[1][0].distance_m))
+        return GraspRelease(g[0], r[0], cands)
+    best = lambda group: max(group, key=lambda c: (round(c[1], 6), -c[0].distance_m))[0] if group else None  # noqa: E731
+    return GraspRelease(best(grasps), best(releases), cands)

@@ -1,0 +1,1 @@
+"""encode (paper III-C): the task templates filled from the verbal FoA."""
