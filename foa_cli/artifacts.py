@@ -41,11 +41,9 @@ def _umask() -> int:
     return mask
 
 
-def write_json(path: Path, schema: str, payload: dict[str, Any], config_digest: str = "") -> None:
-    """A versioned JSON artifact: schema, foa version and config hash first."""
-    doc = {"schema": schema, "foa_version": __version__}
-    if config_digest:
-        doc["config_sha256"] = config_digest
+def write_json(path: Path, schema: str, payload: dict[str, Any]) -> None:
+    """A versioned JSON artifact: schema and foa version first."""
+    doc: dict[str, Any] = {"schema": schema, "foa_version": __version__}
     doc.update(payload)
     write_atomic(path, (json.dumps(doc, indent=2, sort_keys=False, ensure_ascii=False) + "\n").encode())
 
@@ -57,6 +55,12 @@ SELECT_NPZ = "select.npz"
 SELECT_JSON = "select.json"
 DETECT_JSON = "detect.json"
 TASK_MODEL_YAML = "task_model.yaml"
+# Their schemas: a reader refuses another major version.
+PARSE_SCHEMA = "foa.parse/v1"
+DETECTIONS_SCHEMA = "foa.detections/v2"  # v2: a sample of each detection's surface points, and the camera's origin
+SELECT_SCHEMA = "foa.select/v1"  # select.json, and select.npz's metadata
+DETECT_SCHEMA = "foa.detect/v1"
+TASK_MODEL_SCHEMA = "foa.task_model/v1"
 
 
 def stage_dir(out: Path, name: str) -> Path:
@@ -72,10 +76,14 @@ def read_json(path: Path, schema: str) -> dict[str, Any]:
         raise ArtifactError(f"{path}: missing; run the stage that writes it first (or foa run)") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as err:
         raise ArtifactError(f"{path}: not valid JSON ({err}); delete it and rerun the stage") from err
-    found = str(doc.get("schema", ""))
+    _check_schema(path, str(doc.get("schema", "")) if isinstance(doc, dict) else "", schema)
+    return doc
+
+
+def _check_schema(path: Path, found: str, schema: str) -> None:
+    """Refuse an artifact of another schema, or of another major version of this one."""
     if found.rsplit("/", 1)[0] != schema.rsplit("/", 1)[0] or found.split("/v")[-1].split(".")[0] != schema.split("/v")[-1].split(".")[0]:
         raise ArtifactError(f"{path}: schema {found!r}, this foa reads {schema!r}; rerun the stage with --force")
-    return doc
 
 
 def write_npz(path: Path, arrays: dict[str, Any]) -> None:
@@ -96,17 +104,36 @@ def write_npz(path: Path, arrays: dict[str, Any]) -> None:
     write_atomic(path, buf.getvalue())
 
 
-def read_npz(path: Path) -> dict[str, Any]:
-    """Every array of an .npz artifact."""
+def read_npz(path: Path, schema: str = "") -> dict[str, Any]:
+    """Every array of an .npz artifact; with ``schema``, its ``meta`` must name that schema's major version."""
     import numpy as np
 
     try:
         with np.load(path, allow_pickle=False) as data:
-            return {k: data[k] for k in data.files}
+            arrays = {k: data[k] for k in data.files}
     except FileNotFoundError:
         raise ArtifactError(f"{path}: missing; run the stage that writes it first (or foa run)") from None
-    except (OSError, ValueError) as err:
+    except (OSError, ValueError, zipfile_error()) as err:
         raise ArtifactError(f"{path}: not a readable .npz ({err}); delete it and rerun the stage") from err
+    if schema:
+        try:
+            meta = json.loads(str(arrays["meta"]))
+        except (KeyError, ValueError):
+            raise ArtifactError(f"{path}: no metadata (schema, foa version, inputs); rerun the stage with --force") from None
+        _check_schema(path, str(meta.get("schema", "")) if isinstance(meta, dict) else "", schema)
+    return arrays
+
+
+def npz_meta(arrays: dict[str, Any]) -> dict[str, Any]:
+    """The metadata of an .npz artifact read with :func:`read_npz` (schema, foa version, inputs hash...)."""
+    meta = json.loads(str(arrays["meta"]))
+    return meta if isinstance(meta, dict) else {}
+
+
+def zipfile_error() -> type[Exception]:
+    import zipfile
+
+    return zipfile.BadZipFile
 
 
 def digest(*parts: Any) -> str:

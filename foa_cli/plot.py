@@ -116,9 +116,9 @@ def frames_figure(rec: Recording, cfg: Config, sel: dict[str, Any], det: dict[st
 
 def plot(rec: Recording, cfg: Config, folder: Path) -> list[Path]:
     """Every figure of one recording's artifacts in ``folder``; the PNG paths."""
-    sel = artifacts.read_npz(folder / artifacts.SELECT_NPZ)
-    sel_doc = artifacts.read_json(folder / artifacts.SELECT_JSON, "foa.select/v1")
-    det = artifacts.read_json(folder / artifacts.DETECT_JSON, "foa.detect/v1")
+    sel = artifacts.read_npz(folder / artifacts.SELECT_NPZ, artifacts.SELECT_SCHEMA)
+    sel_doc = artifacts.read_json(folder / artifacts.SELECT_JSON, artifacts.SELECT_SCHEMA)
+    det = artifacts.read_json(folder / artifacts.DETECT_JSON, artifacts.DETECT_SCHEMA)
     paths = [folder / "fig3_positions.png", folder / "fig4_grasp_release.png", folder / "frames_grasp_release.png"]
     positions_figure(sel, sel_doc, paths[0], cfg.select.voxel_size_m)
     timing_figure(rec, cfg, sel, det, paths[1])

@@ -20,7 +20,7 @@ SAMPLES = {  # recording -> extra foa run arguments
     "photo-pick-place": ["--detector", "ssd-coco"],
     "photo-open": ["--detector", "ssd-coco"],
 }
-FILES = ("parse.json", "select.json", "detect.json", "task_model.yaml")
+FILES = ("parse.json", "select.json", "detect.json", "task_model.yaml", "foa.lock")
 
 
 def run_sample(name: str, out: Path) -> int:

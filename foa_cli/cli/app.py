@@ -456,7 +456,9 @@ def main() -> None:
     """Entry point: run the app, mapping FoaError to one line and its exit code."""
     debug = "--debug" in sys.argv[1:]
     try:
-        app(standalone_mode=False)
+        code = app(standalone_mode=False)  # without standalone mode, click returns a typer.Exit's code
+        if isinstance(code, int) and code:
+            sys.exit(code)
     except FoaError as e:
         if debug:
             err.print_exception()

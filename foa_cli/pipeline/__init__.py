@@ -6,33 +6,75 @@ Nothing here is specific to a stage; each stage's I/O is in its room
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
-import yaml
-
-from foa_cli import artifacts
+from foa_cli import __version__, artifacts
 from foa_cli.config import Config
 from foa_cli.errors import ArtifactError
 from foa_cli.recording.reader import Recording
 
+# -- the stage contract: a lock entry per stage, in the manner of dvc's lock file ---------------------
+LOCK_JSON = "foa.lock"
+LOCK_SCHEMA = "foa.lock/v1"
 
-# -- caching -------------------------------------------------------------------------------
-def cached(path: Path, key: str, force: bool) -> Optional[dict[str, Any]]:
-    """The artifact at ``path`` when it was made from the same inputs (key), else None."""
-    if force or not path.exists():
-        return None
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with path.open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _lock(folder: Path) -> dict[str, Any]:
     try:
-        if path.suffix == ".npz":
-            meta = json.loads(str(artifacts.read_npz(path)["meta"]))
-        elif path.suffix == ".yaml":
-            meta = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-        else:
-            meta = json.loads(path.read_text(encoding="utf-8"))
-    except (ArtifactError, OSError, ValueError, KeyError, yaml.YAMLError):
-        return None
-    return meta if isinstance(meta, dict) and meta.get("inputs_sha256") == key else None
+        doc = json.loads((folder / LOCK_JSON).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    if not isinstance(doc, dict) or doc.get("schema") != LOCK_SCHEMA or not isinstance(doc.get("stages"), dict):
+        return {}
+    return doc["stages"]
+
+
+def fresh(folder: Path, stage: str, key: str, force: bool = False, deps: tuple[str, ...] = ()) -> bool:
+    """Whether ``stage`` may be skipped.
+
+    Its lock entry must have these inputs (``key``: the recording's
+    fingerprint, the config sections it reads...), the upstream artifacts
+    ``deps`` as they were when it ran, and every output it recorded must exist
+    with the hash it had when written. A deleted or edited output, an
+    upstream artifact rewritten, or another input, reruns it.
+    """
+    if force:
+        return False
+    entry = _lock(folder).get(stage)
+    if not isinstance(entry, dict) or entry.get("inputs_sha256") != key or not entry.get("outputs"):
+        return False
+    if sorted(entry.get("deps", {})) != sorted(deps):
+        return False
+    for name, digest in {**entry.get("deps", {}), **entry["outputs"]}.items():
+        try:
+            if _sha256(folder / name) != digest:
+                return False
+        except OSError:
+            return False
+    return True
+
+
+def record(folder: Path, stage: str, key: str, outputs: tuple[str, ...], deps: tuple[str, ...] = (), **extra: Any) -> None:
+    """Write ``stage``'s lock entry: its inputs' key, the hashes of the upstream artifacts it read (``deps``) and of
+    each output (call after the outputs are written)."""
+    stages = _lock(folder)
+    entry: dict[str, Any] = {"inputs_sha256": key, **extra}
+    if deps:
+        entry["deps"] = {name: _sha256(folder / name) for name in deps}
+    entry["outputs"] = {name: _sha256(folder / name) for name in outputs}
+    stages[stage] = entry
+    doc = {"schema": LOCK_SCHEMA, "foa_version": __version__, "stages": dict(sorted(stages.items()))}
+    artifacts.write_atomic(folder / LOCK_JSON, (json.dumps(doc, indent=2) + "\n").encode())
 
 
 SOURCE_JSON = "source.json"

@@ -135,20 +135,17 @@ class Recording:
         return max(ends) if ends else 0
 
     def fingerprint(self) -> str:
-        """A content fingerprint of the recording's files: their sizes, heads and tails.
+        """A content fingerprint of the recording's files (keys the stages' caches).
 
-        The tail holds the MCAP summary (chunk indexes, statistics), so an edit
-        anywhere that changes the file's layout changes the fingerprint,
-        without reading gigabytes.
+        A file up to FULL_HASH_BYTES is hashed whole, so any edit changes it.
+        A larger one by its size, its head, its tail (the MCAP summary: chunk
+        indexes, statistics) and FINGERPRINT_BLOCKS blocks spread evenly
+        between, so that a cached run on a recording of many gigabytes does not
+        read all of it again. Memoised per file state (size, mtime, inode).
         """
         h = hashlib.sha256()
         for f in self.files:
-            size = f.stat().st_size
-            with f.open("rb") as fh:
-                h.update(str(size).encode())
-                h.update(fh.read(65536))
-                fh.seek(max(size - 1_048_576, 0))
-                h.update(fh.read())
+            h.update(_file_fingerprint(f).encode())
         return h.hexdigest()[:16]
 
     def t(self, stamp_ns: Any) -> Any:
@@ -430,3 +427,29 @@ class Recording:
         else:
             self.dropped["colour frame without depth within tolerance"] += 1
         return Frame(stamp, colour, depth, str(msg.header.frame_id).lstrip("/"))
+
+
+FULL_HASH_BYTES = 512 << 20  # files up to this size are fingerprinted by their whole content
+FINGERPRINT_BLOCKS = 64  # blocks of 64 KiB sampled from a larger file, besides its head and its last MiB
+_FINGERPRINTS: dict[tuple[str, int, int, int], str] = {}
+
+
+def _file_fingerprint(f: Path) -> str:
+    st = f.stat()
+    memo = (str(f.resolve()), st.st_size, st.st_mtime_ns, st.st_ino)
+    if memo in _FINGERPRINTS:
+        return _FINGERPRINTS[memo]
+    h = hashlib.sha256(str(st.st_size).encode())
+    with f.open("rb") as fh:
+        if st.st_size <= FULL_HASH_BYTES:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                h.update(block)
+        else:
+            for k in range(FINGERPRINT_BLOCKS + 1):
+                fh.seek(k * (st.st_size - 65536) // FINGERPRINT_BLOCKS)
+                h.update(fh.read(65536))
+            fh.seek(st.st_size - 1_048_576)
+            h.update(fh.read())
+    _FINGERPRINTS[memo] = digest = h.hexdigest()
+    return digest
+

@@ -10,7 +10,7 @@ import numpy as np
 
 from foa_cli import __version__, artifacts, pipeline
 from foa_cli.config import Config
-from foa_cli.errors import DetectionError
+from foa_cli.errors import ArtifactError, DetectionError
 from foa_cli.recording.reader import Recording
 from foa_cli.stages.detect.events import DEFINITION, Candidate, candidates, choose
 from foa_cli.stages.detect.locations import Locations, locations
@@ -33,17 +33,24 @@ def _candidate_doc(rec: Recording, c: Candidate, klass: str) -> dict[str, Any]:
             "contact": [pipeline.stamp_t(rec, c.contact_start_ns), pipeline.stamp_t(rec, c.contact_end_ns)]}
 
 
+_DETECT_DEPS = (artifacts.SELECT_JSON, artifacts.SELECT_NPZ)
+
+
 def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = False) -> dict[str, Any]:
     """detect.json: the grasp-release FoA (paper III-B-3). Raises DetectionError without both."""
     rec = pipeline.shared_recording(recording, cfg)
     folder = artifacts.stage_dir(out, rec.name)
-    sel_doc = artifacts.read_json(folder / artifacts.SELECT_JSON, "foa.select/v1")
+    sel_doc = artifacts.read_json(folder / artifacts.SELECT_JSON, artifacts.SELECT_SCHEMA)
     key = artifacts.digest("detect", sel_doc.get("inputs_sha256"), dataclasses.asdict(cfg.detect),
                            rec.fingerprint(), dataclasses.asdict(cfg.recording))
     path = folder / artifacts.DETECT_JSON
-    doc = pipeline.cached(path, key, force)
-    if doc is None:
-        arrays = artifacts.read_npz(folder / artifacts.SELECT_NPZ)
+    if pipeline.fresh(folder, "detect", key, force, _DETECT_DEPS):
+        doc = artifacts.read_json(path, artifacts.DETECT_SCHEMA)
+    else:
+        arrays = artifacts.read_npz(folder / artifacts.SELECT_NPZ, artifacts.SELECT_SCHEMA)
+        if artifacts.npz_meta(arrays).get("inputs_sha256") != sel_doc.get("inputs_sha256"):
+            raise ArtifactError(f"{folder / artifacts.SELECT_NPZ}: not written with {artifacts.SELECT_JSON} beside it "
+                                "(another run); rerun foa select --force")
         skeleton = rec.skeleton()
         tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
         loc = locations(arrays, arrays["target_mask"], cfg.select.voxel_size_m, cfg.detect)
@@ -54,8 +61,9 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
                "grasp": _event(rec, result.grasp), "release": _event(rec, result.release),
                "candidates": [_candidate_doc(rec, c, klass) for c in sorted(result.candidates, key=lambda c: (c.stamp_ns, c.hand, c.voxel))],
                "closest_m": _closest(loc, tips)}
-        artifacts.write_json(path, "foa.detect/v1", doc)
-        doc = {"schema": "foa.detect/v1", **doc}
+        artifacts.write_json(path, artifacts.DETECT_SCHEMA, doc)
+        pipeline.record(folder, "detect", key, (artifacts.DETECT_JSON,), _DETECT_DEPS, config_sha256=cfg.digest("recording", "detect"))
+        doc = {"schema": artifacts.DETECT_SCHEMA, **doc}
     require_events(recording, doc, cfg)
     return doc
 

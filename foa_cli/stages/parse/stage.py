@@ -54,10 +54,11 @@ def parse_recording(make_parser: Callable[[], LanguageParser], backend: str, cfg
             raise NoTargetError(f"{recording}: no transcript ({cfg.recording.topics.transcript} is missing or empty); "
                                 'give the instruction with --text "..."')
     key = artifacts.digest("parse", __version__, text, backend, dataclasses.asdict(cfg.parse))
-    path = artifacts.stage_dir(out, rec.name) / artifacts.PARSE_JSON
-    cached = pipeline.cached(path, key, force)
-    if cached is not None:
-        return path, cached, False
+    folder = artifacts.stage_dir(out, rec.name)
+    path = folder / artifacts.PARSE_JSON
+    if pipeline.fresh(folder, "parse", key, force):
+        return path, artifacts.read_json(path, artifacts.PARSE_SCHEMA), False
     doc = parse_document(make_parser().parse(text), cfg, recording=rec.name, source=source, inputs_sha256=key)
     artifacts.write_atomic(path, (json.dumps(doc, indent=2, ensure_ascii=False) + "\n").encode())
+    pipeline.record(folder, "parse", key, (artifacts.PARSE_JSON,), config_sha256=cfg.digest("parse"))
     return path, doc, True

@@ -18,7 +18,6 @@ from foa_cli.stages.parse.parser import Target
 from foa_cli.stages.select.detections import DetectionTable, Progress, classes_of, detector_name, measure_recording
 from foa_cli.stages.select.foa import Selection, match_class, select_target
 
-DETECTIONS_SCHEMA = "foa.detections/v2"  # v2: a sample of each detection's surface points, and the camera's origin
 # select settings that do not change what is detected and measured, only what the FoA keeps
 _FOA_ONLY = ("synonyms", "detector", "confusions", "weak_radius_m", "weak_radius_extent", "weak_gap_s")
 
@@ -26,7 +25,7 @@ _FOA_ONLY = ("synonyms", "detector", "confusions", "weak_radius_m", "weak_radius
 def detections_key(rec: Recording, cfg: Config, detector: str) -> str:
     """What detections.npz depends on: the recording, the detector and the measurement settings."""
     sel = {k: v for k, v in dataclasses.asdict(cfg.select).items() if k not in _FOA_ONLY}
-    return artifacts.digest("detections", DETECTIONS_SCHEMA, __version__, rec.fingerprint(), detector, dataclasses.asdict(cfg.recording), sel)
+    return artifacts.digest("detections", artifacts.DETECTIONS_SCHEMA, __version__, rec.fingerprint(), detector, dataclasses.asdict(cfg.recording), sel)
 
 
 def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], out: Path, force: bool,
@@ -34,32 +33,37 @@ def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], ou
     """detections.npz: every detection measured, cached by recording and detector."""
     name = detector_name(cfg, rec, detector)
     key = detections_key(rec, cfg, name)
-    path = artifacts.stage_dir(out, rec.name) / artifacts.DETECTIONS_NPZ
-    cached = pipeline.cached(path, key, force)
-    if cached is not None:
-        return DetectionTable.from_arrays(artifacts.read_npz(path)), cached, key
+    folder = artifacts.stage_dir(out, rec.name)
+    path = folder / artifacts.DETECTIONS_NPZ
+    if pipeline.fresh(folder, "detections", key, force):
+        arrays = artifacts.read_npz(path, artifacts.DETECTIONS_SCHEMA)
+        return DetectionTable.from_arrays(arrays), artifacts.npz_meta(arrays), key
     table = measure_recording(rec, cfg, name, progress)
-    meta = {"schema": DETECTIONS_SCHEMA, "foa_version": __version__, "inputs_sha256": key, "detector": name,
+    meta = {"schema": artifacts.DETECTIONS_SCHEMA, "foa_version": __version__, "inputs_sha256": key, "detector": name,
             "recording": rec.name, "dropped": dict(sorted(rec.dropped.items())),
             "undecodable": dict(sorted(rec.decoder.failures.items()))}
     artifacts.write_npz(path, {**table.arrays(), "meta": np.array(json.dumps(meta, sort_keys=True))})
+    pipeline.record(folder, "detections", key, (artifacts.DETECTIONS_NPZ,), config_sha256=cfg.digest("recording", "select"))
     return table, meta, key
+
+
+_SELECT_DEPS = (artifacts.PARSE_JSON, artifacts.DETECTIONS_NPZ)
 
 
 def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional[str] = None, force: bool = False,
                      progress: Progress = None) -> dict[str, Any]:
     """select.npz and select.json: the target-object-location FoA (paper III-B-2)."""
     rec = pipeline.shared_recording(recording, cfg)
-    parse_doc = artifacts.read_json(artifacts.stage_dir(out, rec.name) / artifacts.PARSE_JSON, "foa.parse/v1")
+    parse_doc = artifacts.read_json(artifacts.stage_dir(out, rec.name) / artifacts.PARSE_JSON, artifacts.PARSE_SCHEMA)
     target = _target_of(rec, parse_doc)
     pipeline.note_source(rec, out)
     table, det_meta, det_key = measured_detections(rec, cfg, detector, out, force, progress)
     det_name = det_meta["detector"]
     key = artifacts.digest("select", det_key, parse_doc.get("inputs_sha256"), dataclasses.asdict(cfg.select))
-    path = artifacts.stage_dir(out, rec.name) / artifacts.SELECT_JSON
-    cached = pipeline.cached(path, key, force)
-    if cached is not None:
-        return cached
+    folder = artifacts.stage_dir(out, rec.name)
+    path = folder / artifacts.SELECT_JSON
+    if pipeline.fresh(folder, "select", key, force, _SELECT_DEPS):
+        return artifacts.read_json(path, artifacts.SELECT_SCHEMA)
     classes = classes_of(det_name, rec, cfg)
     target_class = match_class(target, classes, cfg.select.synonyms)
     if target_class is None:
@@ -69,10 +73,12 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
     _require_target(recording, target, target_class, table, sel)
     doc = _select_summary(rec, table, sel, target, det_meta, key, cfg.select.min_score)
     arrays = {**table.arrays(), "t": rec.t(table.stamp_ns), "voxel": sel.voxel, "name_mask": sel.name_mask,
-              "color_mask": sel.color_mask, "target_mask": sel.target_mask, "kept": sel.kept}
-    artifacts.write_npz(artifacts.stage_dir(out, rec.name) / artifacts.SELECT_NPZ, arrays)
-    artifacts.write_json(path, "foa.select/v1", doc)
-    return {"schema": "foa.select/v1", **doc}
+              "color_mask": sel.color_mask, "target_mask": sel.target_mask, "kept": sel.kept,
+              "meta": np.array(json.dumps({"schema": artifacts.SELECT_SCHEMA, "foa_version": __version__, "inputs_sha256": key}))}
+    artifacts.write_npz(folder / artifacts.SELECT_NPZ, arrays)
+    artifacts.write_json(path, artifacts.SELECT_SCHEMA, doc)
+    pipeline.record(folder, "select", key, (artifacts.SELECT_JSON, artifacts.SELECT_NPZ), _SELECT_DEPS, config_sha256=cfg.digest("recording", "select"))
+    return {"schema": artifacts.SELECT_SCHEMA, **doc}
 
 
 def _target_of(rec: Recording, parse_doc: dict[str, Any]) -> Target:

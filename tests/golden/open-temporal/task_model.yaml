@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 9db90737cbebce6d
+inputs_sha256: 111d1e6c4b0f1a23
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

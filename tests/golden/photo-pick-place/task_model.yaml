@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 61d226b23a4f903c
+inputs_sha256: 0b8020f46230030c
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world

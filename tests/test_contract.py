@@ -1,0 +1,177 @@
+"""The stage contract: a stage is skipped only when its inputs match and its outputs stand as written.
+
+Whether a stage reran is told by its artifacts' inodes: every artifact is
+written to a temporary file and renamed over the old one.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from foa_cli.config import load_config
+from foa_cli.recording.reader import Recording
+from tests.conftest import SAMPLES
+from tests.golden import GOLDEN
+from tests.test_cli import run
+
+REC = SAMPLES / "pick-place-spatial.mcap"
+NAME = REC.stem
+ARTIFACTS = ("parse.json", "detections.npz", "select.npz", "select.json", "detect.json", "task_model.yaml")
+
+
+def _inodes(folder: Path) -> dict[str, int]:
+    return {f: (folder / f).stat().st_ino for f in ARTIFACTS if (folder / f).exists()}
+
+
+@pytest.fixture
+def ran(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> Path:
+    code, _, err = run(capsys, monkeypatch, "run", str(REC), "-o", str(tmp_path))
+    assert code == 0, err
+    return tmp_path
+
+
+def _rerun(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, out: Path, *args: str) -> set[str]:
+    """foa run again; the artifacts it rewrote."""
+    before = _inodes(out / NAME)
+    code, _, err = run(capsys, monkeypatch, *args[:1], "run", str(REC), "-o", str(out), *args[1:])
+    assert code == 0, err
+    after = _inodes(out / NAME)
+    return {f for f in ARTIFACTS if before.get(f) != after.get(f)}
+
+
+def test_an_unchanged_run_rewrites_nothing(ran: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    assert _rerun(capsys, monkeypatch, ran, "--debug") == set()
+
+
+def test_a_deleted_output_reruns_its_stage(ran: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    (ran / NAME / "select.npz").unlink()
+    rewritten = _rerun(capsys, monkeypatch, ran, "--debug")
+    assert {"select.npz", "select.json"} <= rewritten and "detections.npz" not in rewritten
+    assert (ran / NAME / "select.npz").exists()
+
+
+def test_an_edited_output_reruns_its_stage(ran: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    path = ran / NAME / "detect.json"
+    original = path.read_bytes()
+    path.write_bytes(original.replace(b'"contact_rule": "window"', b'"contact_rule": "edited"'))
+    rewritten = _rerun(capsys, monkeypatch, ran, "--debug")
+    assert "detect.json" in rewritten and not {"select.json", "select.npz", "detections.npz"} & rewritten
+    assert path.read_bytes() == original
+
+
+def test_an_upstream_artifact_rewritten_reruns_what_read_it(ran: Path, capsys: pytest.CaptureFixture[str],
+                                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    folder = ran / NAME
+    before = _inodes(folder)
+    select_doc = (folder / "select.json").read_bytes()
+    (folder / "select.json").write_bytes(select_doc.replace(b'"frames"', b'"frames" ', 1))  # the same content, other bytes
+    code, _, err = run(capsys, monkeypatch, "detect", str(REC), "-o", str(ran))
+    assert code == 0, err
+    assert _inodes(folder)["detect.json"] != before["detect.json"]  # detect read another select.json: it ran again
+
+
+def test_a_config_change_reruns_the_stages_it_feeds(ran: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    rewritten = _rerun(capsys, monkeypatch, ran, "--set=detect.hold_s=0.2")
+    assert rewritten == {"detect.json", "task_model.yaml"}
+    rewritten = _rerun(capsys, monkeypatch, ran, "--set=select.weak_gap_s=0.5")
+    assert "select.json" in rewritten and "detections.npz" not in rewritten  # the FoA changed, not the measuring
+    rewritten = _rerun(capsys, monkeypatch, ran, "--set=select.depth_band_m=0.05")
+    assert "detections.npz" in rewritten
+
+
+def test_force_reruns_every_stage(ran: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    assert _rerun(capsys, monkeypatch, ran, "--debug", "--force") == set(ARTIFACTS)
+
+
+def test_an_artifact_of_another_schema_is_refused(ran: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    path = ran / NAME / "detect.json"
+    doc = json.loads(path.read_text())
+    doc["schema"] = "foa.detect/v9"
+    path.write_text(json.dumps(doc))
+    code, _, err = run(capsys, monkeypatch, "encode", str(REC), "-o", str(ran))
+    assert code == 7 and err.count("\n") == 1 and str(path) in err and "--force" in err and "Traceback" not in err
+
+
+def test_arrays_without_their_metadata_are_refused(ran: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    path = ran / NAME / "select.npz"
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files if k != "meta"}
+    with path.open("wb") as f:
+        np.savez(f, **arrays)
+    code, _, err = run(capsys, monkeypatch, "detect", str(REC), "-o", str(ran))
+    assert code == 7 and str(path) in err and "no metadata" in err
+
+
+def test_the_stages_one_by_one_give_what_run_gives(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    for stage in ("parse", "select", "detect", "encode"):
+        code, out, err = run(capsys, monkeypatch, stage, str(REC), "-o", str(tmp_path))
+        assert code == 0 and stage in out, err
+    for f in ("parse.json", "select.json", "detect.json", "task_model.yaml"):
+        assert (tmp_path / NAME / f).read_bytes() == (GOLDEN / NAME / f).read_bytes(), f
+    code, out, err = run(capsys, monkeypatch, "plot", str(tmp_path / NAME))
+    assert code == 0, err
+    for png in ("fig3_positions.png", "fig4_grasp_release.png", "frames_grasp_release.png"):
+        assert (tmp_path / NAME / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_batch_runs_every_recording_and_reports_failures(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    data = tmp_path / "data"
+    data.mkdir()
+    shutil.copy(REC, data / REC.name)
+    (data / "broken.mcap").write_bytes(b"not an mcap file")
+    code, out, err = run(capsys, monkeypatch, "batch", str(data), "-o", str(tmp_path / "out"), "--jobs", "2")
+    assert code != 0 and "1 of 2 ok" in out.replace("\n", " ")
+    assert (tmp_path / "out" / NAME / "task_model.yaml").exists()
+    assert (tmp_path / "out" / NAME / "detect.json").read_bytes() == (GOLDEN / NAME / "detect.json").read_bytes()
+
+
+@pytest.mark.parametrize("option", ["detect.location=centroid", "detect.onset=margin", "detect.contact=stillness",
+                                    "detect.contact=surface"])
+def test_the_other_rules_still_find_the_manipulation(option: str, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    """The paper's own rules (centroid location, dwell-margin onset) and the other contact rules, on a sample."""
+    truth = json.loads(REC.with_suffix(".truth.json").read_text())
+    code, _, err = run(capsys, monkeypatch, f"--set={option}", "run", str(REC), "-o", str(tmp_path))
+    assert code == 0, err
+    det = json.loads((tmp_path / NAME / "detect.json").read_text())
+    assert det["grasp"]["hand"] == truth["hand"]
+    assert abs(det["grasp"]["t"] - truth["grasp"]["t"]) <= 0.4 and abs(det["release"]["t"] - truth["release"]["t"]) <= 0.4
+    golden = json.loads((GOLDEN / NAME / "detect.json").read_text())
+    if option == "detect.location=centroid":  # the target's positions are its detections' means, not its points' voxels
+        assert det["candidates"] != golden["candidates"]
+    elif option != "detect.contact=surface":  # surface: the window's start, where its middle may land too
+        assert (det["grasp"]["t"], det["release"]["t"]) != (golden["grasp"]["t"], golden["release"]["t"])
+
+
+def test_without_a_world_frame_the_camera_frame_is_the_environment(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    code, _, err = run(capsys, monkeypatch, "--set=recording.env_frame=no_such_frame", "run", str(REC), "-o", str(tmp_path))
+    assert code == 0, err
+    rec = Recording(REC, load_config().recording)
+    for f in ("select.json", "detect.json"):
+        assert json.loads((tmp_path / NAME / f).read_text())["frame"] == rec.camera.frame_id
+
+
+def test_the_fingerprint_changes_when_the_recording_is_edited(tmp_path: Path) -> None:
+    copy = tmp_path / REC.name
+    shutil.copy(REC, copy)
+    cfg = load_config().recording
+    before = Recording(copy, cfg).fingerprint()
+    data = bytearray(copy.read_bytes())
+    data[len(data) // 2] ^= 0xFF  # one byte in the middle of the file: inside a chunk's compressed messages
+    copy.write_bytes(bytes(data))
+    assert Recording(copy, cfg).fingerprint() != before
+    assert Recording(REC, cfg).fingerprint() == Recording(REC, cfg).fingerprint()
+
+
+@pytest.mark.parametrize("args", [["run", "--bogus", "x"], ["frobnicate"], ["run"]], ids=["option", "command", "argument"])
+def test_usage_errors_exit_2_with_the_usage_line(args: list[str], capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    code, _, err = run(capsys, monkeypatch, *args)
+    assert code == 2 and "Usage: foa" in err and "internal error" not in err and "Traceback" not in err
