@@ -32,7 +32,7 @@ test: setup
 
 lint: setup
 	$(BIN)/ruff check foa_cli tests
-	$(BIN)/mypy foa_cli
+	$(BIN)/mypy --strict foa_cli
 
 # Regenerate the committed sample recordings (deterministic).
 samples: setup

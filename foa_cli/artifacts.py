@@ -77,7 +77,8 @@ def read_json(path: Path, schema: str) -> dict[str, Any]:
     except (json.JSONDecodeError, UnicodeDecodeError) as err:
         raise ArtifactError(f"{path}: not valid JSON ({err}); delete it and rerun the stage") from err
     _check_schema(path, str(doc.get("schema", "")) if isinstance(doc, dict) else "", schema)
-    return doc
+    result: dict[str, Any] = doc
+    return result
 
 
 def _check_schema(path: Path, found: str, schema: str) -> None:

@@ -253,8 +253,8 @@ def _build(cls: type, data: Any, where: str) -> Any:
         if name not in data:
             raise ConfigError(f"config key {key} is missing")
         hint = hints[name]
-        if dataclasses.is_dataclass(hint):
-            values[name] = _build(hint, data[name], key)  # type: ignore[arg-type]
+        if isinstance(hint, type) and dataclasses.is_dataclass(hint):
+            values[name] = _build(hint, data[name], key)
         else:
             values[name] = _check_type(data[name], hint, key)
     return cls(**values)
@@ -313,4 +313,5 @@ def load_config(path: Optional[Path] = None, overrides: tuple[str, ...] = ()) ->
     cfg = _build(Config, data, "")
     cfg = dataclasses.replace(cfg, source=tuple(source))
     _check_ranges(cfg)
-    return cfg
+    result: Config = cfg
+    return result

@@ -73,7 +73,8 @@ def slerp(q0: Array, q1: Array, a: float) -> Array:
         q = q0 + a * (q1 - q0)
         return q / np.linalg.norm(q)
     theta = np.arccos(dot)
-    return (np.sin((1 - a) * theta) * q0 + np.sin(a * theta) * q1) / np.sin(theta)
+    result: Array = (np.sin((1 - a) * theta) * q0 + np.sin(a * theta) * q1) / np.sin(theta)
+    return result
 
 
 def rotation_about(axis: Array, angle: float) -> Array:
@@ -81,7 +82,8 @@ def rotation_about(axis: Array, angle: float) -> Array:
     k = np.asarray(axis, dtype=np.float64)
     k = k / np.linalg.norm(k)
     kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(angle) * kx + (1 - np.cos(angle)) * (kx @ kx)
+    result: Array = np.eye(3) + np.sin(angle) * kx + (1 - np.cos(angle)) * (kx @ kx)
+    return result
 
 
 def min_jerk(s: Array) -> Array:

@@ -11,7 +11,7 @@ import pytest
 
 from foa_cli.cli import main
 from foa_cli.recording import mcapio
-from tests.conftest import CONFORMANCE, ROSBAG2, SAMPLES
+from tests.conftest import CONFORMANCE, ROSBAG2, SAMPLES, needs_shared
 
 WRONG_ENCODING = "wrong_rmw_test_0.mcap"
 
@@ -28,6 +28,7 @@ def run(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, *ar
     return code, captured.out, captured.err
 
 
+@needs_shared
 @pytest.mark.parametrize("path", sorted(CONFORMANCE.rglob("*.mcap")) + sorted(ROSBAG2.rglob("*.mcap")), ids=lambda p: p.name)
 def test_inspect_reads_every_fixture(path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     code, out, err = run(capsys, monkeypatch, "inspect", "--json", str(path))

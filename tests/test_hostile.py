@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from foa_cli.config import load_config
-from foa_cli.errors import FoaError, RecordingError
+from foa_cli.errors import FoaError
 from foa_cli.recording import mcapio
 from foa_cli.recording.reader import Recording
 from foa_cli.stages.parse.backends import SpacyBackend
@@ -147,7 +147,7 @@ def test_fuzz_the_reader(tmp_path_factory: pytest.TempPathFactory, flips: list[t
             rec.transcript()
             list(mcapio.iter_messages(path, None, salvage=salvage))
         except FoaError as err:
-            assert str(path) in str(err) or isinstance(err, RecordingError)
+            assert str(path) in str(err), err
 
 
 @pytest.fixture(scope="module")
@@ -160,7 +160,10 @@ def parser() -> LanguageParser:
                                                            "two", "not", "blue", "one", ",", ".", "please", "chips", "can",
                                                            "door", "fridge", "open", "that", "is", "a"]), max_size=30).map(" ".join))
 def test_fuzz_the_parser(parser: LanguageParser, text: str) -> None:
-    result = parser.parse(text)
-    doc = result.to_dict()
-    assert doc["schema"] == "foa.parse/v1" and isinstance(doc["verbs"], list)
-    assert doc["target"] is None or doc["target"]["name"]
+    doc = parser.parse(text).to_dict()
+    # one instruction alone and in a batch parse the same, and the document is JSON (parse.json, foa parse --from-file)
+    assert parser.parse_many([text, "Pick up the red cup."])[0].to_dict() == doc
+    assert json.loads(json.dumps(doc)) == doc
+    if doc["target"] is not None:  # the target is named from the instruction's own words
+        words = set(text.lower().replace(",", " ").replace(".", " ").split())
+        assert all(any(w.startswith(part[:3]) for w in words) for part in doc["target"]["name"].split()), doc

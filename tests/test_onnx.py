@@ -54,21 +54,21 @@ def test_boxes_come_back_in_image_pixels_through_the_letterbox(model: Path, cfg:
     image = np.full((72, 128, 3), 90, np.uint8)  # wider than tall: letterboxed at the top of the square input
     image[20:52, 40:72] = (30, 30, 220)  # a red square, 32 px
     det = OnnxDetector(_onnx(model), cfg.select.min_score)
-    (box,) = det.detect(image)
+    (box,) = det.detect_image(image)
     assert box.class_id == "cup" and box.score == pytest.approx(0.9, abs=0.01)
     assert (box.cx, box.cy) == (pytest.approx(55.5, abs=1.5), pytest.approx(35.5, abs=1.5))
     assert (box.w, box.h) == (pytest.approx(32, abs=3), pytest.approx(32, abs=3))
 
 
 def test_nothing_red_gives_no_box(model: Path, cfg: Config) -> None:
-    assert OnnxDetector(_onnx(model), cfg.select.min_score).detect(np.full((72, 128, 3), 90, np.uint8)) == []
+    assert OnnxDetector(_onnx(model), cfg.select.min_score).detect_image(np.full((72, 128, 3), 90, np.uint8)) == []
 
 
 def test_a_class_list_of_the_wrong_length_is_refused_in_one_line(model: Path, cfg: Config) -> None:
     det = OnnxDetector(_onnx(model, ("cup", "ball", "bowl")), cfg.select.min_score)
     image = np.full((72, 128, 3), 90, np.uint8)
     with pytest.raises(DetectionError, match="gives 2 class scores, select.onnx.classes lists 3"):
-        det.detect(image)
+        det.detect_image(image)
 
 
 def test_a_file_that_is_not_onnx_is_refused_in_one_line(tmp_path: Path, cfg: Config) -> None:

@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional
 
 import typer
 from rich.console import Console
@@ -19,6 +20,11 @@ from rich.table import Table
 from foa_cli import __version__
 from foa_cli.config import Config, load_config
 from foa_cli.errors import FoaError, UsageError
+
+if TYPE_CHECKING:
+    from rich.progress import Progress
+
+    from foa_cli.stages.parse.parser import LanguageParser
 from foa_cli.stages.detect import stage as detect_stage
 from foa_cli.stages.encode import stage as encode_stage
 from foa_cli.stages.parse import stage as parse_stage
@@ -27,7 +33,7 @@ from foa_cli.stages.select import stage as select_stage
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Verbal focus-of-attention task models from recorded demonstrations.")
 out = Console(width=None if sys.stdout.isatty() else 160)
 err = Console(stderr=True, width=None if sys.stderr.isatty() else 100000)
-_state: dict[str, Any] = {"debug": False, "config": None, "set": ()}
+_state: dict[str, Any] = {"config": None, "set": ()}  # the global options, for cfg() and foa batch's workers
 
 
 def _version(value: bool) -> None:
@@ -43,12 +49,12 @@ def _main(
     set_: list[str] = typer.Option([], "--set", help="Override one key: section.key=value (repeatable)."),
     version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version."),
 ) -> None:
-    _state.update(debug=debug, config=config, set=tuple(set_))
+    _state.update(config=config, set=tuple(set_))  # --debug is read by main(), before click parses
 
 
 def cfg() -> Config:
     """The resolved config of this invocation."""
-    return load_config(_state["config"], _state["set"])  # type: ignore[arg-type]
+    return load_config(_state["config"], _state["set"])
 
 
 @app.command("config")
@@ -97,7 +103,7 @@ class ParserName(str, Enum):
     spacy = "spacy"
 
 
-def _language_parser(name: Optional[ParserName]):  # type: ignore[no-untyped-def]
+def _language_parser(name: Optional[ParserName]) -> LanguageParser:
     from foa_cli.stages.parse.backends import load_backend
     from foa_cli.stages.parse.parser import LanguageParser
 
@@ -155,7 +161,7 @@ DETECTOR_OPT = typer.Option(None, "--detector", help="auto (default: select.dete
 FORCE_OPT = typer.Option(False, "--force", help="Rerun even when the inputs did not change.")
 
 
-def _frames_progress(recording: Path):  # type: ignore[no-untyped-def]
+def _frames_progress(recording: Path) -> tuple[Progress, Callable[[int], None]]:
     """A rich progress bar over the recording's colour frames, and its update callback."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -189,7 +195,7 @@ def detect_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, force: b
     out.print(_events_line(doc), highlight=False)
 
 
-def _events_line(doc: dict) -> str:  # type: ignore[type-arg]
+def _events_line(doc: dict[str, Any]) -> str:
     g, r = doc["grasp"], doc["release"]
     return (f"detect: grasp t={g['t']:.2f} s with the {g['hand']} hand at {g['position']}, "
             f"release t={r['t']:.2f} s at {r['position']} ({len(doc['candidates'])} candidates)")
@@ -439,7 +445,7 @@ def synth_cmd(
     out.print(f"wrote {len(work)} recordings under {dataset}" + (f", kept {kept}" if kept else ""), highlight=False)
 
 
-def _synth_one(job: tuple) -> None:  # type: ignore[type-arg]
+def _synth_one(job: tuple[str, str, int, Path, Any]) -> None:
     from foa_cli.synth.record import synthesize
 
     synthesize(*job)

@@ -1,23 +1,102 @@
-"""Object detectors for the object selector: recorded, the built-in SSD, a user's ONNX model."""
+"""Object detectors for the object selector, through a protocol and a registry.
+
+A detector gives the boxes in one colour frame; ``KINDS`` names each kind
+(``select.detector``, ``--detector``) with how to make it and which classes
+it can report. The kinds: ``recorded`` (the recording's /detections),
+``ssd-coco`` (the built-in SSD-MobileNetV2, ssd.py) and ``onnx`` (a user's
+model, onnx.py). A new kind is one more entry.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
+from foa_cli.errors import DetectionError, RecordingError
+from foa_cli.recording.types import Box, Frame
+
+if TYPE_CHECKING:
+    from foa_cli.config import Config
+    from foa_cli.recording.reader import Recording
+
+__all__ = ["KINDS", "Box", "Detector", "DetectorKind", "crop_origins", "make", "nms", "resolve"]
+
+
+class Detector(Protocol):
+    """Boxes in one colour frame, scoring at least the floor it was made with.
+
+    ``hands_px`` are the hand tips' pixels (N x 2), for a detector that also
+    looks closer around them (``select.ssd.hand_crops``).
+    """
+
+    def detect(self, frame: Frame, hands_px: NDArray[np.float64]) -> list[Box]: ...
+
 
 @dataclass(frozen=True)
-class Box:
-    """One 2D detection in colour pixels: class, score, centre and size."""
+class DetectorKind:
+    """One kind of detector: how to make it (recording, config, score floor), and the classes it can report."""
 
-    class_id: str
-    score: float
-    cx: float
-    cy: float
-    w: float
-    h: float
+    make: Callable[[Recording, Config, float], Detector]
+    classes: Callable[[Recording, Config], list[str]]
+
+
+def _recorded(rec: Recording, cfg: Config, floor: float) -> Detector:
+    from foa_cli.detectors.recorded import RecordedDetector
+
+    return RecordedDetector(rec.detections(), cfg.select.detection_tolerance_s)
+
+
+def _ssd(rec: Recording, cfg: Config, floor: float) -> Detector:
+    from foa_cli.detectors.ssd import SsdCoco
+
+    return SsdCoco(cfg.select.ssd, floor)
+
+
+def _onnx(rec: Recording, cfg: Config, floor: float) -> Detector:
+    from foa_cli.detectors.onnx import OnnxDetector
+
+    return OnnxDetector(cfg.select.onnx, floor)
+
+
+def _ssd_classes(rec: Recording, cfg: Config) -> list[str]:
+    from foa_cli.detectors.ssd import SsdCoco
+
+    return list(SsdCoco.classes)
+
+
+KINDS: dict[str, DetectorKind] = {
+    "recorded": DetectorKind(_recorded, lambda rec, cfg: sorted({d.box.class_id for d in rec.detections()})),
+    "ssd-coco": DetectorKind(_ssd, _ssd_classes),
+    "onnx": DetectorKind(_onnx, lambda rec, cfg: list(cfg.select.onnx.classes)),
+}
+
+
+def resolve(name: str, rec: Recording) -> str:
+    """The kind ``name`` stands for: under ``auto``, the recording's /detections when it has them, else ssd-coco."""
+    if name == "auto":
+        return "recorded" if rec.has("detections") else "ssd-coco"
+    if name not in KINDS:
+        raise DetectionError(f"unknown detector {name!r}; use auto, {', '.join(KINDS)}")
+    if name == "recorded" and not rec.has("detections"):
+        raise RecordingError(f"{rec.path}: no /detections to use (--detector recorded); use --detector ssd-coco")
+    return name
+
+
+def kind(name: str) -> DetectorKind:
+    """The registered kind ``name`` (resolved: not ``auto``)."""
+    try:
+        return KINDS[name]
+    except KeyError:
+        raise DetectionError(f"unknown detector {name!r}; use auto, {', '.join(KINDS)}") from None
+
+
+def make(name: str, rec: Recording, cfg: Config, floor: float) -> Detector:
+    """A detector of kind ``name`` for ``rec``, keeping boxes that score at least ``floor``."""
+    return kind(name).make(rec, cfg, floor)
 
 
 def nms(boxes: list[Box], iou: float) -> list[Box]:

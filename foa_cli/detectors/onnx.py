@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from foa_cli.config import OnnxConfig
 from foa_cli.detectors import Box, nms
 from foa_cli.errors import ConfigError, DetectionError
+from foa_cli.recording.types import Frame
 
 
 class OnnxDetector:
@@ -33,7 +34,11 @@ class OnnxDetector:
         self.cfg, self.min_score, self.nms_iou = cfg, min_score, nms_iou
         self.classes = list(cfg.classes)
 
-    def detect(self, image: NDArray[np.uint8]) -> list[Box]:
+    def detect(self, frame: Frame, hands_px: NDArray[np.float64]) -> list[Box]:
+        """The boxes of one colour frame (the Detector protocol); the hands are not looked at."""
+        return self.detect_image(frame.colour)
+
+    def detect_image(self, image: NDArray[np.uint8]) -> list[Box]:
         """Every box scoring at least ``min_score``, in image pixels."""
         size = self.cfg.input_size
         h, w = image.shape[:2]

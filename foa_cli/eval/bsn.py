@@ -38,7 +38,8 @@ def _nearest(points: np.ndarray, tips: np.ndarray) -> np.ndarray:
     if len(points) == 0:
         return np.full(len(tips), 2.0)
     d = np.linalg.norm(tips[:, None, :] - points[None, :, :], axis=2)
-    return np.minimum(np.nanmin(d, axis=1), 2.0)
+    result: np.ndarray = np.minimum(np.nanmin(d, axis=1), 2.0)
+    return result
 
 
 def features(arrays: dict[str, Any], skeleton: Skeleton, target_class: str, handtips: tuple[int, int],

@@ -36,7 +36,8 @@ def _lock(folder: Path) -> dict[str, Any]:
         return {}
     if not isinstance(doc, dict) or doc.get("schema") != LOCK_SCHEMA or not isinstance(doc.get("stages"), dict):
         return {}
-    return doc["stages"]
+    result: dict[str, Any] = doc["stages"]
+    return result
 
 
 def fresh(folder: Path, stage: str, key: str, force: bool = False, deps: tuple[str, ...] = ()) -> bool:

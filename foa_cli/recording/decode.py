@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from foa_cli.recording.types import CameraModel, Detection
+from foa_cli.recording.types import Box, CameraModel, Detection
 
 COLOUR_ENCODINGS = {"bgra8": 4, "bgr8": 3, "rgb8": 3, "rgba8": 4, "mono8": 1}
 DEPTH_ENCODINGS = {"16UC1": 2, "32FC1": 4, "mono16": 2}
@@ -133,5 +133,5 @@ def detections(msg: Any) -> list[Detection]:
                   float(box.center.position.y), float(box.size_x), float(box.size_y))
         if not all(np.isfinite(values)) or values[3] <= 0 or values[4] <= 0:
             continue
-        out.append(Detection(stamp, str(best.hypothesis.class_id), *values))
+        out.append(Detection(stamp, Box(str(best.hypothesis.class_id), *values)))
     return out

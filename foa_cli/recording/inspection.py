@@ -71,13 +71,12 @@ def inspect(rec: Recording) -> Inspection:
         span = (last - first) / 1e9 if first is not None and last is not None else 0.0
         rate = round((n - 1) / span, 3) if n > 1 and span > 0 else None
         rows.append(TopicRow(topic, schema, enc, n, rate, role_of.get(topic)))
-    starts = [s.start_ns for s in rec.scans if s.start_ns is not None]
-    ends = [s.end_ns for s in rec.scans if s.end_ns is not None]
+    span = rec.span_ns
     first_scan = rec.scans[0]
     return Inspection(
         path=str(rec.path), files=[str(f) for f in rec.files], profile=first_scan.profile,
         library=first_scan.library, message_count=sum(s.message_count for s in rec.scans),
-        start_ns=min(starts) if starts else None, end_ns=max(ends) if ends else None,
+        start_ns=span[0] if span else None, end_ns=span[1] if span else None,
         attachments=sum(s.attachments for s in rec.scans), metadata=sum(s.metadata for s in rec.scans),
         compressions=sorted({c or "none" for s in rec.scans for c in s.compressions}),
         truncated=rec.truncated, topics=rows,

@@ -124,15 +124,17 @@ class Recording:
         return any(s.truncated_at is not None for s in self.scans)
 
     @property
-    def start_ns(self) -> int:
-        """The recording's start: the earliest message log time (ns)."""
+    def span_ns(self) -> Optional[tuple[int, int]]:
+        """The earliest and the latest message log time (ns) over the recording's files; None without messages."""
         starts = [s.start_ns for s in self.scans if s.start_ns is not None]
-        return min(starts) if starts else 0
+        ends = [s.end_ns for s in self.scans if s.end_ns is not None]
+        return (min(starts), max(ends)) if starts and ends else None
 
     @property
-    def end_ns(self) -> int:
-        ends = [s.end_ns for s in self.scans if s.end_ns is not None]
-        return max(ends) if ends else 0
+    def start_ns(self) -> int:
+        """The recording's start: the earliest message log time (ns)."""
+        span = self.span_ns
+        return span[0] if span else 0
 
     def fingerprint(self) -> str:
         """A content fingerprint of the recording's files (keys the stages' caches).

@@ -73,16 +73,23 @@ class Frame:
 
 
 @dataclass(frozen=True)
-class Detection:
-    """One 2D detection: class, score, and box centre and size in pixels."""
+class Box:
+    """One 2D detection in colour pixels: class, score, centre and size."""
 
-    stamp_ns: int
     class_id: str
     score: float
     cx: float
     cy: float
     w: float
     h: float
+
+
+@dataclass(frozen=True)
+class Detection:
+    """A recorded 2D detection (vision_msgs/Detection2DArray): its stamp and its box."""
+
+    stamp_ns: int
+    box: Box
 
 
 @dataclass
@@ -113,7 +120,8 @@ class Skeleton:
         a = float(np.clip((stamp_ns - t0) / max(t1 - t0, 1), 0.0, 1.0))
         pose = (1 - a) * self.joints[i - 1] + a * self.joints[i]
         # A joint missing at one end: take the other end's sample.
-        return np.where(np.isnan(pose), np.where(np.isnan(self.joints[i - 1]), self.joints[i], self.joints[i - 1]), pose)
+        result: Array = np.where(np.isnan(pose), np.where(np.isnan(self.joints[i - 1]), self.joints[i], self.joints[i - 1]), pose)
+        return result
 
     def sample(self, index: int, stamps_ns: NDArray[np.int64], max_gap_ns: int) -> Array:
         """Joint positions at ``stamps_ns``, linearly interpolated.

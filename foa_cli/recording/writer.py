@@ -36,7 +36,7 @@ class RecordingWriter:
         self._writer.write_message(topic, schema, message, log_time=log_time_ns, publish_time=log_time_ns, sequence=seq)
 
     def close(self) -> None:
-        self._writer.finish()
+        self._writer.finish()  # type: ignore[no-untyped-call]  # mcap-ros2-support declares no types
         self._file.close()
 
     def __enter__(self) -> RecordingWriter:

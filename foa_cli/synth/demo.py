@@ -131,7 +131,8 @@ class SceneObject:
     def centre(self) -> Array:
         """The object's centre of volume, world."""
         if self.shape == "cylinder":
-            return self.position + np.array([0, 0, self.size[1] / 2])
+            result: Array = self.position + np.array([0, 0, self.size[1] / 2])
+            return result
         return self.position.copy()
 
     @property
@@ -158,7 +159,8 @@ class Appliance:
 
     @property
     def hinge(self) -> Array:
-        return self.centre + self.rot @ np.array([-self.half[0], self.half[1], 0.0])
+        result: Array = self.centre + self.rot @ np.array([-self.half[0], self.half[1], 0.0])
+        return result
 
     @property
     def width(self) -> float:
@@ -168,7 +170,8 @@ class Appliance:
         """The handle's position with the door open by ``angle`` radians."""
         a, r = self.yaw + angle, self.width - 0.05
         offset = np.array([np.cos(a) * r - np.sin(a) * 0.04, np.sin(a) * r + np.cos(a) * 0.04, 0.0])
-        return self.hinge + offset + np.array([0, 0, 0.1 * self.half[2]])
+        result: Array = self.hinge + offset + np.array([0, 0, 0.1 * self.half[2]])
+        return result
 
     def door(self, angle: float) -> tuple[Array, Array, Array]:
         """Door centre, half extents and world_R_door."""
@@ -228,7 +231,8 @@ class Demo:
 
 def _rest(person: Array, side: str) -> Array:
     lateral = 0.24 if side == "right" else -0.24
-    return person + np.array([-0.22, lateral, 0.92])
+    result: Array = person + np.array([-0.22, lateral, 0.92])
+    return result
 
 
 def _other(side: str) -> str:
@@ -267,9 +271,11 @@ def _placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Ar
     visible = np.array([not any(_in_front(o.position, p, camera_x) for o in objects) for p in spots])
     ok = np.flatnonzero(visible & (clear >= gap))
     if len(ok):
-        return spots[ok[0]]
+        result: Array = spots[ok[0]]
+        return result
     pool = np.flatnonzero(visible) if visible.any() else np.arange(len(spots))
-    return spots[pool[int(np.argmax(clear[pool]))]]
+    best: Array = spots[pool[int(np.argmax(clear[pool]))]]
+    return best
 
 
 def _pick_place_scene(rng: np.random.Generator, spatial: bool, kinds: dict[str, Any],
@@ -408,7 +414,9 @@ def hash_condition(condition: str) -> int:
     return {"clean": 0, "spatial": 1, "temporal": 2, "both": 3}[condition]
 
 
-def _script(rng, kin, scenario, condition, instruction, person, hand, objects, target, appliance, centre, temporal, camera_x) -> Demo:  # type: ignore[no-untyped-def]
+def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition: str, instruction: list[str], person: Array,
+            hand: str, objects: list[SceneObject], target: Optional[SceneObject], appliance: Optional[Appliance],
+            centre: Array, temporal: bool, camera_x: float) -> Demo:
     """The hands' tracks. ``centre`` is the target's centre or the handle's; the hand meets its surface."""
     tracks = {side: Track() for side in ("left", "right")}
     for side in tracks:
@@ -421,7 +429,11 @@ def _script(rng, kin, scenario, condition, instruction, person, hand, objects, t
     if appliance is None:
         u[2] = 0.0
     u = u / np.linalg.norm(u)
-    surface = centre - u * (HANDLE_RADIUS if appliance is not None else target.size[0])
+    if appliance is None:
+        assert target is not None, "a pick-place demonstration has a target object"
+        surface = centre - u * target.size[0]
+    else:
+        surface = centre - u * HANDLE_RADIUS
     grip = surface + u * kin.overshoot_m
     if temporal:
         # A fake reach toward the target's area, stopping short, then back.
@@ -441,7 +453,7 @@ def _script(rng, kin, scenario, condition, instruction, person, hand, objects, t
     t += kin.grasp_pause_s  # the hand closes before the object moves
     main.key(t, grip)
     carry = Track()
-    if appliance is None:
+    if target is not None:
         start = target.centre
         dest = _placed_visibly(rng, objects, np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]), 0.32, camera_x)
         dest_centre = dest + target.centre - np.array([target.position[0], target.position[1], TABLE_Z])
@@ -450,7 +462,7 @@ def _script(rng, kin, scenario, condition, instruction, person, hand, objects, t
         t += rng.uniform(1.3, 1.9)
         carry.key(t, dest_centre, arc=lift)
         main.key(t, dest_centre + grip - start, arc=lift)
-    else:
+    elif appliance is not None:
         carry.key(t, np.zeros(3))
         t0 = t
         t += rng.uniform(1.4, 2.0)
@@ -520,7 +532,8 @@ def body_joints(person: Array, tips: dict[str, Array]) -> Array:
     j = np.zeros((32, 3))
 
     def at(f: float, side: float, u: float) -> Array:
-        return base + f * fwd + side * left + u * up
+        result: Array = base + f * fwd + side * left + u * up
+        return result
 
     j[0], j[1], j[2], j[3] = at(0.08, 0, 0.95), at(0.1, 0, 1.12), at(0.12, 0, 1.30), at(0.13, 0, 1.47)
     j[26], j[27] = at(0.15, 0, 1.60), at(0.25, 0, 1.60)

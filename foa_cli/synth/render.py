@@ -61,7 +61,8 @@ class Primitive:
 
     def intersect(self, o: Array, d: Array) -> tuple[Array, Array]:
         """Ray distances (inf where missed) and unit normals, for rays o + t d."""
-        return getattr(self, f"_hit_{self.kind}")(o, d)
+        result: tuple[Array, Array] = getattr(self, f"_hit_{self.kind}")(o, d)
+        return result
 
     def _hit_sphere(self, o: Array, d: Array) -> tuple[Array, Array]:
         oc = o - self.centre

@@ -32,6 +32,7 @@ def test_fixtures_are_present() -> None:
     assert len(ROSBAG2_FILES) == 20
 
 
+@needs_shared
 @pytest.mark.parametrize("path", CONFORMANCE_FILES + ROSBAG2_FILES, ids=lambda p: p.name)
 def test_scan_counts_agree_with_a_streaming_count(path: Path) -> None:
     scan = mcapio.scan(path)

@@ -229,5 +229,7 @@ def choose(cands: list[Candidate], cfg: DetectConfig) -> GraspRelease:
     if pairs:
         g, r = max(pairs, key=lambda p: (round(p[0][1] + p[1][1], 6), -p[0][0].distance_m - p[1][0].distance_m))
         return GraspRelease(g[0], r[0], cands)
-    best = lambda group: max(group, key=lambda c: (round(c[1], 6), -c[0].distance_m))[0] if group else None  # noqa: E731
+    def best(group: list[tuple[Candidate, float]]) -> Optional[Candidate]:
+        return max(group, key=lambda c: (round(c[1], 6), -c[0].distance_m))[0] if group else None
+
     return GraspRelease(best(grasps), best(releases), cands)

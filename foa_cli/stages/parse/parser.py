@@ -35,7 +35,6 @@ _PLACEHOLDER = "cup"
 _PLURALIA = {"scissors", "tongs", "pliers", "tweezers", "pants", "jeans", "trousers", "binoculars", "shorts"}
 # A verb in these relations describes a noun ("a washed plate") or a clause, not an instruction.
 _NOT_INSTRUCTED = {"amod", "acl", "acl:relcl", "compound", "nmod", "nsubj", "csubj"}
-_MODIFIERS = ("amod", "compound", "nmod", "nummod", "advmod", "acl", "det", "conj")
 _CLAUSE_BOUNDARY = {"VERB", "ADP", "SCONJ", "CCONJ", "PUNCT"}
 
 

@@ -14,9 +14,9 @@ from typing import Any, Optional
 import numpy as np
 from numpy.typing import NDArray
 
+from foa_cli import detectors
 from foa_cli.config import Config
-from foa_cli.detectors import Box
-from foa_cli.errors import DetectionError, RecordingError
+from foa_cli.errors import RecordingError
 from foa_cli.geometry import apply, invert
 from foa_cli.recording.reader import Recording
 from foa_cli.recording.types import Frame, Skeleton
@@ -54,59 +54,9 @@ class DetectionTable:
         return cls(**{k: data[k] for k in cls.__dataclass_fields__})
 
 
-def detector_name(cfg: Config, rec: Recording, override: Optional[str]) -> str:
-    """The detector to use: recorded /detections when present under auto, else ssd-coco."""
-    name = override or cfg.select.detector
-    if name == "auto":
-        return "recorded" if rec.has("detections") else "ssd-coco"
-    if name == "recorded" and not rec.has("detections"):
-        raise RecordingError(f"{rec.path}: no /detections to use (--detector recorded); use --detector ssd-coco")
-    return name
-
-
-def _recorded(rec: Recording, cfg: Config) -> Callable[[Frame, NDArray[np.float64]], list[Box]]:
-    dets = rec.detections()
-    stamps = np.array([d.stamp_ns for d in dets], dtype=np.int64)
-    tol = int(cfg.select.detection_tolerance_s * 1e9)
-
-    def at(frame: Frame, _: NDArray[np.float64]) -> list[Box]:
-        lo, hi = np.searchsorted(stamps, [frame.stamp_ns - tol, frame.stamp_ns + tol + 1])
-        return [Box(d.class_id, d.score, d.cx, d.cy, d.w, d.h) for d in dets[lo:hi]]
-
-    return at
-
-
 def floor_score(cfg: Config) -> float:
     """The lowest score kept in detections.npz: the target's weak detections may count (select.weak_score)."""
     return min(cfg.select.min_score, cfg.select.weak_score)
-
-
-def make_detector(name: str, rec: Recording, cfg: Config) -> Callable[[Frame, NDArray[np.float64]], list[Box]]:
-    """A function from a frame (and the hands' pixels) to its boxes."""
-    if name == "recorded":
-        return _recorded(rec, cfg)
-    if name == "ssd-coco":
-        from foa_cli.detectors.ssd import SsdCoco
-
-        ssd = SsdCoco(cfg.select.ssd, floor_score(cfg))
-        return lambda frame, hands: ssd.detect(frame.colour, hands)
-    if name == "onnx":
-        from foa_cli.detectors.onnx import OnnxDetector
-
-        onnx = OnnxDetector(cfg.select.onnx, floor_score(cfg))
-        return lambda frame, hands: onnx.detect(frame.colour)
-    raise DetectionError(f"unknown detector {name!r}; use recorded, ssd-coco or onnx")
-
-
-def classes_of(name: str, rec: Recording, cfg: Config) -> list[str]:
-    """The classes a detector can report."""
-    if name == "ssd-coco":
-        from foa_cli.detectors.ssd import SsdCoco
-
-        return list(SsdCoco.classes)
-    if name == "onnx":
-        return list(cfg.select.onnx.classes)
-    return sorted({d.class_id for d in rec.detections()})
 
 
 def _hands_px(rec: Recording, skeleton: Optional[Skeleton], frame: Frame, cam_T_env: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -125,11 +75,11 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     u, v = np.meshgrid(np.arange(cam.width, dtype=np.float64), np.arange(cam.height, dtype=np.float64))
     rx, ry = cam.pixel_rays(u, v)
     rays = np.stack([rx, ry], axis=-1)
-    detect = make_detector(detector, rec, cfg)
+    floor = floor_score(cfg)
+    found = detectors.make(detector, rec, cfg, floor)
     crops = detector == "ssd-coco" and cfg.select.ssd.hand_crops  # only ssd-coco looks around the hands
     skeleton = _optional_skeleton(rec)
     gap = int(cfg.recording.skeleton_max_gap_s * 1e9)
-    floor = floor_score(cfg)
     rows: list[tuple[Any, ...]] = []
     occ: list[tuple[int, Any, Any, Any]] = []
     surf: list[tuple[int, Any]] = []
@@ -141,7 +91,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
         body = None
         if skeleton is not None:
             body = body_points(skeleton.pose_at(frame.stamp_ns, gap))
-        for box in detect(frame, hands):
+        for box in found.detect(frame, hands):
             if box.score < floor:
                 continue
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,

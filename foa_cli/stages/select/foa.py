@@ -7,7 +7,7 @@ and its colour, counting weak detections where they continue confident ones.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Protocol
+from typing import Optional, Protocol, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,11 +28,11 @@ def match_class(target: Target, classes: list[str], synonyms: dict[str, str]) ->
     return None
 
 
-def color_mask(colors: NDArray[np.str_], wanted: Optional[object]) -> NDArray[np.bool_]:
+def color_mask(colors: NDArray[np.str_], wanted: Union[str, list[str], tuple[str, ...], None]) -> NDArray[np.bool_]:
     """The attribute FoA: detections whose colour is the one said (any of a list)."""
     if not wanted:
         return np.ones(len(colors), bool)
-    allowed = [wanted] if isinstance(wanted, str) else list(wanted)  # type: ignore[call-overload]
+    allowed = [wanted] if isinstance(wanted, str) else list(wanted)
     return np.isin(colors, allowed)
 
 

@@ -54,7 +54,8 @@ def pixel_labels(hsv: NDArray[np.uint8], cfg: SelectConfig) -> NDArray[np.uint8]
 
 def _fine_bins(hsv: NDArray[np.uint8]) -> NDArray[np.uint16]:
     """A fine HSV bin per pixel (10 degrees of hue, 4 saturation and 4 value levels)."""
-    return _HUE_BIN[hsv[..., 0]] + ((hsv[..., 1] >> 6) << 2) + (hsv[..., 2] >> 6)
+    result: NDArray[np.uint16] = _HUE_BIN[hsv[..., 0]] + ((hsv[..., 1] >> 6) << 2) + (hsv[..., 2] >> 6)
+    return result
 
 
 def box_bounds(box: Array, width: int, height: int, margin: int = 0) -> tuple[int, int, int, int]:
@@ -159,7 +160,8 @@ def _away_from(points: Array, body: Array, radius: float) -> NDArray[np.bool_]:
         p = points[near]
         d2 = (p * p).sum(axis=1)[:, None] + (body * body).sum(axis=1)[None, :] - 2.0 * p @ body.T
         keep[near] = d2.min(axis=1) > radius * radius
-    return keep
+    result: NDArray[np.bool_] = keep
+    return result
 
 
 # Skeleton bones (Azure Kinect joint indices) whose surroundings are the demonstrator.

@@ -10,12 +10,12 @@ from typing import Any, Optional
 
 import numpy as np
 
-from foa_cli import __version__, artifacts, pipeline
+from foa_cli import __version__, artifacts, detectors, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import NoTargetError
 from foa_cli.recording.reader import Recording
 from foa_cli.stages.parse.parser import Target
-from foa_cli.stages.select.detections import DetectionTable, Progress, classes_of, detector_name, measure_recording
+from foa_cli.stages.select.detections import DetectionTable, Progress, measure_recording
 from foa_cli.stages.select.foa import Selection, match_class, select_target
 
 # select settings that do not change what is detected and measured, only what the FoA keeps
@@ -31,7 +31,7 @@ def detections_key(rec: Recording, cfg: Config, detector: str) -> str:
 def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], out: Path, force: bool,
                         progress: Progress = None) -> tuple[DetectionTable, dict[str, Any], str]:
     """detections.npz: every detection measured, cached by recording and detector."""
-    name = detector_name(cfg, rec, detector)
+    name = detectors.resolve(detector or cfg.select.detector, rec)
     key = detections_key(rec, cfg, name)
     folder = artifacts.stage_dir(out, rec.name)
     path = folder / artifacts.DETECTIONS_NPZ
@@ -64,7 +64,7 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
     path = folder / artifacts.SELECT_JSON
     if pipeline.fresh(folder, "select", key, force, _SELECT_DEPS):
         return artifacts.read_json(path, artifacts.SELECT_SCHEMA)
-    classes = classes_of(det_name, rec, cfg)
+    classes = detectors.kind(det_name).classes(rec, cfg)
     target_class = match_class(target, classes, cfg.select.synonyms)
     if target_class is None:
         raise NoTargetError(f"{recording}: the detector ({det_name}) has no class for {target.name!r}; "
