@@ -74,7 +74,8 @@ parse:
   object_tasks:
     rotate-linkage: {drawer: slide, sliding door: slide, window: slide}
     slide: {door: rotate-linkage, fridge: rotate-linkage, refrigerator: rotate-linkage, microwave: rotate-linkage}
-  colors: [red, yellow, green, cyan, blue, magenta, black, white]   # (list) the attribute FoA's colour set (paper III-B-1)
+  # The attribute FoA's colours (paper III-B-1) are those select measures (stages/select/measure.py COLOR_LABELS:
+  # six hues, black and white), so that every colour said can match a detection.
   # Multi-word object names kept whole, though a tagger would split them ("can" as a verb).
   names: [chips can, potted meat can, cracker box, gelatin box, sugar box, pudding box, bleach cleanser,
           mustard bottle, tomato soup can, tuna fish can, master chef can, coffee can, spray bottle,
@@ -86,52 +87,57 @@ parse:
   fillers: [um, uh, er, erm, hmm, uhm, mm]            # (list) dropped before parsing
 
 select:
-  detector: auto               # (str) auto | recorded | ssd-coco | onnx; auto takes the recording's /detections, else ssd-coco
-  min_score: 0.3               # (float) detections scoring less are ignored, except the target's weak ones below
-  # Hysteresis over the target's detections (as ByteTrack keeps low-score boxes that continue a track):
-  # a target-class detection scoring from weak_score up to min_score counts when it lies within weak_radius_m
-  # of a counted target detection at most weak_gap_s away in time, chained forwards and backwards.
-  # A detector's score flickers on an object it sees every frame; this keeps the object where it was seen.
-  weak_score: 0.1              # (float) min_score here and confusions: {} count confident detections only
-  weak_radius_m: 0.1           # (float)
-  weak_radius_extent: 0.25     # (float) or this share of the object's extent (m) when larger: a fridge's mean moves as its door swings
-  weak_gap_s: 1.0              # (float)
-  voxel_size_m: 0.15           # (float) voxel edge (paper III-B-2); index = floor(position / size) in the environment frame
-  detection_tolerance_s: 0.05  # (float) a recorded detection belongs to the colour frame nearest in stamp, within this
-  depth_band_m: 0.06           # (float) object points lie within this of the object's depth, or of half its size when larger
-  min_points: 12               # (int) a detection with fewer valid depth points has no 3D position
-  large_object_m: 1.0          # (float) a box this wide (m) or more may cut its object: a colour commoner inside than in the ring is the object's
-  body_radius_m: 0.08          # (float) depth points this near the demonstrator's bones are the demonstrator, not the object
-  background_ring_px: 6        # (int) width of the ring around a box whose colour is taken as the background's
-  color_min_saturation: 0.25   # (float) HSV saturation below which a pixel votes black, white or none, not a hue
-  color_black_value: 0.22      # (float) HSV value below which a pixel votes black
-  color_white_value: 0.70      # (float) HSV value above which an unsaturated pixel votes white
-  # The target name matches the detector's classes through these (name or head noun -> class).
-  synonyms: {mug: cup, coffee mug: cup, tea cup: cup, teacup: cup, glass: cup, coffee cup: cup, paper cup: cup,
-             fridge: refrigerator, water bottle: bottle, wine bottle: bottle, spray bottle: bottle,
-             mustard bottle: bottle, television: tv, phone: cell phone, remote control: remote, sofa: couch,
-             table: dining table, plant: potted plant, microwave oven: microwave, doughnut: donut}
-  # Classes a detector mistakes the target's class for (COCO SSD calls the photographed apple a sports ball, a kite or a mouse):
-  # their detections count as the target only by the hysteresis above, never on their own.
-  confusions: {apple: [sports ball, kite, orange, donut, mouse], orange: [sports ball, apple], cup: [vase, wine glass],
-               bottle: [vase]}
-  ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
-    input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
-    input_height: 540           # (int)
-    # More whole-frame passes at smaller inputs, for objects too large for the native pass: a fridge a metre or
-    # two away fills half the frame. On the drawn fridge's recordings, 534x300 called it a refrigerator at
-    # 0.85-0.98 (median) with the door closed, and 300x300 was the one that still did once it was open (median
-    # 0.27-0.74 in 7 of 8); 960x540 never above 0.24. They cost about half of the first pass. [] turns them off.
-    coarse_inputs: [[534, 300], [300, 300]]   # (list) [width, height] each
-    hand_crops: false           # (bool) also run on native-resolution crops around the projected hand tips, and merge
-    crop_px: 300                # (int) side of a hand crop, colour pixels
-    nms_iou: 0.5                # (float) boxes of one class overlapping more than this are merged
-    threads: 2                  # (int) OpenCV threads
-  onnx:                         # a user's own detector exported to ONNX (YOLOv5/YOLOv8 output layout)
-    model: ""                   # (str) path to the .onnx file
-    classes: []                 # (list) class names in output order
-    input_size: 640             # (int) square network input
-    layout: yolov8              # (str) yolov8 (1 x (4+C) x N) or yolov5 (1 x N x (5+C))
+  # What detections.npz depends on: the detector and how each detection is measured (its cache is keyed on this alone).
+  measure:
+    detector: auto               # (str) auto | recorded | ssd-coco | onnx; auto takes the recording's /detections, else ssd-coco
+    min_score: 0.1               # (float) detections scoring less are not kept at all; select.foa counts only what is kept, so keep it at or below select.foa.weak_score
+    voxel_size_m: 0.15           # (float) voxel edge (paper III-B-2); index = floor(position / size) in the environment frame
+    detection_tolerance_s: 0.05  # (float) a recorded detection belongs to the colour frame nearest in stamp, within this
+    depth_band_m: 0.06           # (float) object points lie within this of the object's depth, or of half its size when larger
+    min_points: 12               # (int) a detection with fewer valid depth points has no 3D position
+    large_object_m: 1.0          # (float) a box this wide (m) or more may cut its object: a colour commoner inside than in the ring is the object's
+    body_radius_m: 0.08          # (float) depth points this near the demonstrator's bones are the demonstrator, not the object
+    background_ring_px: 6        # (int) width of the ring around a box whose colour is taken as the background's
+    color_min_saturation: 0.25   # (float) HSV saturation below which a pixel votes black, white or none, not a hue
+    color_black_value: 0.22      # (float) HSV value below which a pixel votes black
+    color_white_value: 0.70      # (float) HSV value above which an unsaturated pixel votes white
+    ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
+      input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
+      input_height: 540           # (int)
+      # More whole-frame passes at smaller inputs, for objects too large for the native pass: a fridge a metre or
+      # two away fills half the frame. On the drawn fridge's recordings, 534x300 called it a refrigerator at
+      # 0.85-0.98 (median) with the door closed, and 300x300 was the one that still did once it was open (median
+      # 0.27-0.74 in 7 of 8); 960x540 never above 0.24. They cost about half of the first pass. [] turns them off.
+      coarse_inputs: [[534, 300], [300, 300]]   # (list) [width, height] each
+      hand_crops: false           # (bool) also run on native-resolution crops around the projected hand tips, and merge
+      crop_px: 300                # (int) side of a hand crop, colour pixels
+      nms_iou: 0.5                # (float) boxes of one class overlapping more than this are merged
+      threads: 2                  # (int) OpenCV threads
+    onnx:                         # a user's own detector exported to ONNX (YOLOv5/YOLOv8 output layout)
+      model: ""                   # (str) path to the .onnx file
+      classes: []                 # (list) class names in output order
+      input_size: 640             # (int) square network input
+      layout: yolov8              # (str) yolov8 (1 x (4+C) x N) or yolov5 (1 x N x (5+C))
+  # Which measured detections are the target: the target-name and attribute FoA (paper III-B-2).
+  foa:
+    min_score: 0.3               # (float) detections scoring less are ignored, except the target's weak ones below
+    # Hysteresis over the target's detections (as ByteTrack keeps low-score boxes that continue a track):
+    # a target-class detection scoring from weak_score up to min_score counts when it lies within weak_radius_m
+    # of a counted target detection at most weak_gap_s away in time, chained forwards and backwards.
+    # A detector's score flickers on an object it sees every frame; this keeps the object where it was seen.
+    weak_score: 0.1              # (float) min_score here and confusions: {} count confident detections only
+    weak_radius_m: 0.1           # (float)
+    weak_radius_extent: 0.25     # (float) or this share of the object's extent (m) when larger: a fridge's mean moves as its door swings
+    weak_gap_s: 1.0              # (float)
+    # The target name matches the detector's classes through these (name or head noun -> class).
+    synonyms: {mug: cup, coffee mug: cup, tea cup: cup, teacup: cup, glass: cup, coffee cup: cup, paper cup: cup,
+               fridge: refrigerator, water bottle: bottle, wine bottle: bottle, spray bottle: bottle,
+               mustard bottle: bottle, television: tv, phone: cell phone, remote control: remote, sofa: couch,
+               table: dining table, plant: potted plant, microwave oven: microwave, doughnut: donut}
+    # Classes a detector mistakes the target's class for (COCO SSD calls the photographed apple a sports ball, a kite or a mouse):
+    # their detections count as the target only by the hysteresis above, never on their own.
+    confusions: {apple: [sports ball, kite, orange, donut, mouse], orange: [sports ball, apple], cup: [vase, wine glass],
+                 bottle: [vase]}
 
 detect:
   max_hand_distance_m: 0.2     # (float) Eq. 1 candidates farther than this from the hand tip are ignored (paper III-B-3)

@@ -57,7 +57,6 @@ class ParseConfig:
     backend: str
     verbs: dict[str, str]
     object_tasks: dict[str, dict[str, str]]
-    colors: tuple[str, ...]
     names: tuple[str, ...]
     quantity_nouns: tuple[str, ...]
     part_nouns: tuple[str, ...]
@@ -84,13 +83,11 @@ class OnnxConfig:
 
 
 @dataclass(frozen=True)
-class SelectConfig:
+class MeasureConfig:
+    """What detections.npz depends on: the detector, and how each detection is measured."""
+
     detector: str
     min_score: float
-    weak_score: float
-    weak_radius_m: float
-    weak_radius_extent: float
-    weak_gap_s: float
     voxel_size_m: float
     detection_tolerance_s: float
     depth_band_m: float
@@ -101,10 +98,27 @@ class SelectConfig:
     color_min_saturation: float
     color_black_value: float
     color_white_value: float
-    synonyms: dict[str, str]
-    confusions: dict[str, tuple[str, ...]]
     ssd: SsdConfig
     onnx: OnnxConfig
+
+
+@dataclass(frozen=True)
+class FoaConfig:
+    """What the target-name and attribute FoA depend on: which measured detections are the target."""
+
+    min_score: float
+    weak_score: float
+    weak_radius_m: float
+    weak_radius_extent: float
+    weak_gap_s: float
+    synonyms: dict[str, str]
+    confusions: dict[str, tuple[str, ...]]
+
+
+@dataclass(frozen=True)
+class SelectConfig:
+    measure: MeasureConfig
+    foa: FoaConfig
 
 
 @dataclass(frozen=True)
@@ -268,32 +282,35 @@ def _check_ranges(cfg: Config) -> None:
         raise ConfigError("config key recording.skeleton_max_gap_s must be > 0")
     if cfg.parse.backend not in ("auto", "stanza", "spacy"):
         raise ConfigError(f"config key parse.backend: expected auto, stanza or spacy, got {cfg.parse.backend!r}")
-    choices = {"select.detector": (cfg.select.detector, ("auto", "recorded", "ssd-coco", "onnx")),
+    choices = {"select.measure.detector": (cfg.select.measure.detector, ("auto", "recorded", "ssd-coco", "onnx")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
                "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),
                "detect.contact": (cfg.detect.contact, ("window", "surface", "stillness")),
-               "select.onnx.layout": (cfg.select.onnx.layout, ("yolov8", "yolov5"))}
+               "select.measure.onnx.layout": (cfg.select.measure.onnx.layout, ("yolov8", "yolov5"))}
     for key, (value, allowed) in choices.items():
         if value not in allowed:
             raise ConfigError(f"config key {key}: expected one of {', '.join(allowed)}, got {value!r}")
-    positive: dict[str, float] = {"select.voxel_size_m": cfg.select.voxel_size_m, "detect.max_hand_distance_m": cfg.detect.max_hand_distance_m,
-                "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.depth_band_m": cfg.select.depth_band_m,
-                "select.weak_radius_m": cfg.select.weak_radius_m, "select.weak_gap_s": cfg.select.weak_gap_s}
+    positive: dict[str, float] = {"select.measure.voxel_size_m": cfg.select.measure.voxel_size_m, "detect.max_hand_distance_m": cfg.detect.max_hand_distance_m,
+                "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.measure.depth_band_m": cfg.select.measure.depth_band_m,
+                "select.foa.weak_radius_m": cfg.select.foa.weak_radius_m, "select.foa.weak_gap_s": cfg.select.foa.weak_gap_s}
     for key, number in positive.items():
         if not number > 0:
             raise ConfigError(f"config key {key} must be > 0, got {number}")
     bounded: dict[str, float] = {"detect.existence_threshold": cfg.detect.existence_threshold,
-                       "detect.window_fraction": cfg.detect.window_fraction, "select.min_score": cfg.select.min_score,
-                       "select.weak_score": cfg.select.weak_score, "select.weak_radius_extent": cfg.select.weak_radius_extent}
+                       "detect.window_fraction": cfg.detect.window_fraction, "select.foa.min_score": cfg.select.foa.min_score,
+                       "select.foa.weak_score": cfg.select.foa.weak_score, "select.measure.min_score": cfg.select.measure.min_score, "select.foa.weak_radius_extent": cfg.select.foa.weak_radius_extent}
     for key, number in bounded.items():
         if not 0 <= number <= 1:
             raise ConfigError(f"config key {key} must be within 0..1, got {number}")
-    if cfg.select.weak_score > cfg.select.min_score:
-        raise ConfigError(f"config key select.weak_score ({cfg.select.weak_score}) must not exceed select.min_score "
-                          f"({cfg.select.min_score}); set it equal to turn the weak detections off")
-    for size in cfg.select.ssd.coarse_inputs:
+    if cfg.select.foa.weak_score < cfg.select.measure.min_score:
+        raise ConfigError(f"config key select.foa.weak_score ({cfg.select.foa.weak_score}) is below select.measure.min_score "
+                          f"({cfg.select.measure.min_score}), so the detections it would count are never kept; lower select.measure.min_score")
+    if cfg.select.foa.weak_score > cfg.select.foa.min_score:
+        raise ConfigError(f"config key select.foa.weak_score ({cfg.select.foa.weak_score}) must not exceed select.foa.min_score "
+                          f"({cfg.select.foa.min_score}); set it equal to turn the weak detections off")
+    for size in cfg.select.measure.ssd.coarse_inputs:
         if len(size) != 2 or min(size) < 32:
-            raise ConfigError(f"config key select.ssd.coarse_inputs: each entry is [width, height], at least 32, got {list(size)}")
+            raise ConfigError(f"config key select.measure.ssd.coarse_inputs: each entry is [width, height], at least 32, got {list(size)}")
     for key in ("handtip_left", "handtip_right"):
         if not 0 <= getattr(rec, key) < 32:
             raise ConfigError(f"config key recording.{key} must be a joint index 0..31")

@@ -120,7 +120,7 @@ def plot(rec: Recording, cfg: Config, folder: Path) -> list[Path]:
     sel_doc = artifacts.read_json(folder / artifacts.SELECT_JSON, artifacts.SELECT_SCHEMA)
     det = artifacts.read_json(folder / artifacts.DETECT_JSON, artifacts.DETECT_SCHEMA)
     paths = [folder / "fig3_positions.png", folder / "fig4_grasp_release.png", folder / "frames_grasp_release.png"]
-    positions_figure(sel, sel_doc, paths[0], cfg.select.voxel_size_m)
+    positions_figure(sel, sel_doc, paths[0], cfg.select.measure.voxel_size_m)
     timing_figure(rec, cfg, sel, det, paths[1])
     frames_figure(rec, cfg, sel, det, paths[2])
     return [p for p in paths if p.exists()]

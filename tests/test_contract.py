@@ -78,9 +78,9 @@ def test_an_upstream_artifact_rewritten_reruns_what_read_it(ran: Path, capsys: p
 def test_a_config_change_reruns_the_stages_it_feeds(ran: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     rewritten = _rerun(capsys, monkeypatch, ran, "--set=detect.hold_s=0.2")
     assert rewritten == {"detect.json", "task_model.yaml"}
-    rewritten = _rerun(capsys, monkeypatch, ran, "--set=select.weak_gap_s=0.5")
+    rewritten = _rerun(capsys, monkeypatch, ran, "--set=select.foa.weak_gap_s=0.5")
     assert "select.json" in rewritten and "detections.npz" not in rewritten  # the FoA changed, not the measuring
-    rewritten = _rerun(capsys, monkeypatch, ran, "--set=select.depth_band_m=0.05")
+    rewritten = _rerun(capsys, monkeypatch, ran, "--set=select.measure.depth_band_m=0.05")
     assert "detections.npz" in rewritten
 
 

@@ -53,7 +53,7 @@ def _onnx(model: Path, classes: tuple[str, ...] = ("cup", "ball")) -> OnnxConfig
 def test_boxes_come_back_in_image_pixels_through_the_letterbox(model: Path, cfg: Config) -> None:
     image = np.full((72, 128, 3), 90, np.uint8)  # wider than tall: letterboxed at the top of the square input
     image[20:52, 40:72] = (30, 30, 220)  # a red square, 32 px
-    det = OnnxDetector(_onnx(model), cfg.select.min_score)
+    det = OnnxDetector(_onnx(model), cfg.select.foa.min_score)
     (box,) = det.detect_image(image)
     assert box.class_id == "cup" and box.score == pytest.approx(0.9, abs=0.01)
     assert (box.cx, box.cy) == (pytest.approx(55.5, abs=1.5), pytest.approx(35.5, abs=1.5))
@@ -61,13 +61,13 @@ def test_boxes_come_back_in_image_pixels_through_the_letterbox(model: Path, cfg:
 
 
 def test_nothing_red_gives_no_box(model: Path, cfg: Config) -> None:
-    assert OnnxDetector(_onnx(model), cfg.select.min_score).detect_image(np.full((72, 128, 3), 90, np.uint8)) == []
+    assert OnnxDetector(_onnx(model), cfg.select.foa.min_score).detect_image(np.full((72, 128, 3), 90, np.uint8)) == []
 
 
 def test_a_class_list_of_the_wrong_length_is_refused_in_one_line(model: Path, cfg: Config) -> None:
-    det = OnnxDetector(_onnx(model, ("cup", "ball", "bowl")), cfg.select.min_score)
+    det = OnnxDetector(_onnx(model, ("cup", "ball", "bowl")), cfg.select.foa.min_score)
     image = np.full((72, 128, 3), 90, np.uint8)
-    with pytest.raises(DetectionError, match="gives 2 class scores, select.onnx.classes lists 3"):
+    with pytest.raises(DetectionError, match="gives 2 class scores, select.measure.onnx.classes lists 3"):
         det.detect_image(image)
 
 
@@ -75,7 +75,7 @@ def test_a_file_that_is_not_onnx_is_refused_in_one_line(tmp_path: Path, cfg: Con
     bad = tmp_path / "model.onnx"
     bad.write_bytes(b"not a model")
     with pytest.raises(DetectionError, match="OpenCV cannot load this ONNX model"):
-        OnnxDetector(dataclasses.replace(_onnx(bad)), cfg.select.min_score)
+        OnnxDetector(dataclasses.replace(_onnx(bad)), cfg.select.foa.min_score)
 
 
 def test_foa_run_with_the_onnx_detector_finds_the_red_apple(model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
@@ -89,8 +89,8 @@ def test_foa_run_with_the_onnx_detector_finds_the_red_apple(model: Path, tmp_pat
 
     rec = SAMPLES / "pick-place-spatial.mcap"
     truth = json.loads((SAMPLES / "pick-place-spatial.truth.json").read_text())
-    code, _, err = run(capsys, monkeypatch, "--set", f"select.onnx.model={model}", "--set", "select.onnx.classes=[apple, ball]",
-                       "--set", f"select.onnx.input_size={SIZE}", "run", str(rec), "-o", str(tmp_path), "--detector", "onnx")
+    code, _, err = run(capsys, monkeypatch, "--set", f"select.measure.onnx.model={model}", "--set", "select.measure.onnx.classes=[apple, ball]",
+                       "--set", f"select.measure.onnx.input_size={SIZE}", "run", str(rec), "-o", str(tmp_path), "--detector", "onnx")
     assert code == 0, err
     detect = json.loads((tmp_path / rec.stem / "detect.json").read_text())
     assert detect["grasp"]["hand"] == truth["hand"]

@@ -54,12 +54,12 @@ def test_weak_detections_that_continue_the_target_count() -> None:
     assert not sel.target_mask[at_far].any()  # a weak object never seen confidently is not the target
     assert not sel.target_mask[table.color == "green"].any()
     assert not sel.kept[table.class_id == "person"].any()  # other classes keep the confident threshold
-    assert sel.kept[(table.class_id == "apple") & (table.score >= cfg.min_score)].all()
+    assert sel.kept[(table.class_id == "apple") & (table.score >= cfg.foa.min_score)].all()
 
 
 def test_a_mistaken_class_counts_only_where_it_continues_the_target() -> None:
     cfg = load_config().select
-    assert "kite" in cfg.confusions["apple"]
+    assert "kite" in cfg.foa.confusions["apple"]
     rows = [(t / 5, "apple", 0.5, "red", A) for t in range(10)]
     rows += [(2.0 + t / 5, "kite", 0.4, "red", A) for t in range(10)]  # the same apple, called a kite
     rows += [(t / 5, "kite", 0.9, "red", FAR) for t in range(10)]  # a kite of its own, never called an apple
@@ -72,7 +72,8 @@ def test_a_mistaken_class_counts_only_where_it_continues_the_target() -> None:
 
 
 def test_weak_score_equal_to_min_score_counts_confident_detections_only() -> None:
-    cfg = replace(load_config().select, weak_score=0.3)
+    base = load_config().select
+    cfg = replace(base, foa=replace(base.foa, weak_score=0.3))
     table = _apple_scene()
     sel = select_target(table, Target("apple", {"color": "red"}), "apple", cfg)
     assert np.array_equal(sel.target_mask, (table.class_id == "apple") & (table.color == "red") & (table.score >= 0.3))
@@ -91,14 +92,14 @@ def test_hysteresis_chains_both_ways_and_respects_the_gap() -> None:
 
 def test_weak_score_above_min_score_is_refused() -> None:
     with pytest.raises(ConfigError, match="weak_score"):
-        load_config(None, ("select.weak_score=0.5",))
+        load_config(None, ("select.foa.weak_score=0.5",))
 
 
 @pytest.mark.parametrize(("name", "klass"), [("mug", "cup"), ("coffee mug", "cup"), ("fridge", "refrigerator"),
                                              ("apples", "apple"), ("red cup", "cup"), ("spaceship", None)])
 def test_names_match_classes_through_synonyms(name: str, klass: str) -> None:
     classes = ["apple", "cup", "refrigerator", "person"]
-    assert match_class(Target(name, {}), classes, load_config().select.synonyms) == klass
+    assert match_class(Target(name, {}), classes, load_config().select.foa.synonyms) == klass
 
 
 def test_a_large_objects_weak_detections_may_move_by_a_share_of_its_extent() -> None:

@@ -44,12 +44,12 @@ def test_ssd_coco_calls_the_drawn_fridge_a_refrigerator_in_its_coarse_pass() -> 
     image = _first_colour(d, record.SynthOptions(width=960, height=540, photos=True, detections=False))
     cfg = load_config().select
     no_hands = np.zeros((0, 2))
-    found = [b.score for b in SsdCoco(cfg.ssd, cfg.weak_score).detect_image(image, no_hands) if b.class_id == "refrigerator"]
-    assert found and max(found) >= cfg.weak_score
-    native = dataclasses.replace(cfg.ssd, coarse_inputs=())
-    assert not [b for b in SsdCoco(native, cfg.weak_score).detect_image(image, no_hands) if b.class_id == "refrigerator"]
+    found = [b.score for b in SsdCoco(cfg.measure.ssd, cfg.foa.weak_score).detect_image(image, no_hands) if b.class_id == "refrigerator"]
+    assert found and max(found) >= cfg.foa.weak_score
+    native = dataclasses.replace(cfg.measure.ssd, coarse_inputs=())
+    assert not [b for b in SsdCoco(native, cfg.foa.weak_score).detect_image(image, no_hands) if b.class_id == "refrigerator"]
 
 
 def test_a_coarse_input_that_is_not_a_width_and_height_is_refused() -> None:
-    with pytest.raises(ConfigError, match=r"select.ssd.coarse_inputs: each entry is \[width, height\]"):
-        load_config(overrides=("select.ssd.coarse_inputs=[[534]]",))
+    with pytest.raises(ConfigError, match=r"select.measure.ssd.coarse_inputs: each entry is \[width, height\]"):
+        load_config(overrides=("select.measure.ssd.coarse_inputs=[[534]]",))

@@ -157,7 +157,7 @@ class DetectorName(str, Enum):
 
 RECORDING_ARG = typer.Argument(..., help="An .mcap file or a rosbag2 folder.")
 OUT_OPT = typer.Option(Path("out"), "-o", "--out", help="Artifacts go to OUT/NAME/.")
-DETECTOR_OPT = typer.Option(None, "--detector", help="auto (default: select.detector), recorded, ssd-coco or onnx.")
+DETECTOR_OPT = typer.Option(None, "--detector", help="auto (default: select.measure.detector), recorded, ssd-coco or onnx.")
 FORCE_OPT = typer.Option(False, "--force", help="Rerun even when the inputs did not change.")
 
 

@@ -1,7 +1,7 @@
 """Object detectors for the object selector, through a protocol and a registry.
 
 A detector gives the boxes in one colour frame; ``KINDS`` names each kind
-(``select.detector``, ``--detector``) with how to make it and which classes
+(``select.measure.detector``, ``--detector``) with how to make it and which classes
 it can report. The kinds: ``recorded`` (the recording's /detections),
 ``ssd-coco`` (the built-in SSD-MobileNetV2, ssd.py) and ``onnx`` (a user's
 model, onnx.py). A new kind is one more entry.
@@ -30,7 +30,7 @@ class Detector(Protocol):
     """Boxes in one colour frame, scoring at least the floor it was made with.
 
     ``hands_px`` are the hand tips' pixels (N x 2), for a detector that also
-    looks closer around them (``select.ssd.hand_crops``).
+    looks closer around them (``select.measure.ssd.hand_crops``).
     """
 
     def detect(self, frame: Frame, hands_px: NDArray[np.float64]) -> list[Box]: ...
@@ -47,19 +47,19 @@ class DetectorKind:
 def _recorded(rec: Recording, cfg: Config, floor: float) -> Detector:
     from foa_cli.detectors.recorded import RecordedDetector
 
-    return RecordedDetector(rec.detections(), cfg.select.detection_tolerance_s)
+    return RecordedDetector(rec.detections(), cfg.select.measure.detection_tolerance_s)
 
 
 def _ssd(rec: Recording, cfg: Config, floor: float) -> Detector:
     from foa_cli.detectors.ssd import SsdCoco
 
-    return SsdCoco(cfg.select.ssd, floor)
+    return SsdCoco(cfg.select.measure.ssd, floor)
 
 
 def _onnx(rec: Recording, cfg: Config, floor: float) -> Detector:
     from foa_cli.detectors.onnx import OnnxDetector
 
-    return OnnxDetector(cfg.select.onnx, floor)
+    return OnnxDetector(cfg.select.measure.onnx, floor)
 
 
 def _ssd_classes(rec: Recording, cfg: Config) -> list[str]:
@@ -71,7 +71,7 @@ def _ssd_classes(rec: Recording, cfg: Config) -> list[str]:
 KINDS: dict[str, DetectorKind] = {
     "recorded": DetectorKind(_recorded, lambda rec, cfg: sorted({d.box.class_id for d in rec.detections()})),
     "ssd-coco": DetectorKind(_ssd, _ssd_classes),
-    "onnx": DetectorKind(_onnx, lambda rec, cfg: list(cfg.select.onnx.classes)),
+    "onnx": DetectorKind(_onnx, lambda rec, cfg: list(cfg.select.measure.onnx.classes)),
 }
 
 

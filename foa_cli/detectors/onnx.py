@@ -21,12 +21,12 @@ class OnnxDetector:
 
     def __init__(self, cfg: OnnxConfig, min_score: float, nms_iou: float = 0.5) -> None:
         if not cfg.model:
-            raise ConfigError("select.detector is onnx but select.onnx.model is empty; set it to your .onnx file")
+            raise ConfigError("select.measure.detector is onnx but select.measure.onnx.model is empty; set it to your .onnx file")
         if not cfg.classes:
-            raise ConfigError("select.onnx.classes is empty; list the model's class names in output order")
+            raise ConfigError("select.measure.onnx.classes is empty; list the model's class names in output order")
         path = Path(cfg.model)
         if not path.exists():
-            raise ConfigError(f"{path}: no such ONNX model (select.onnx.model)")
+            raise ConfigError(f"{path}: no such ONNX model (select.measure.onnx.model)")
         try:
             self._net = cv2.dnn.readNetFromONNX(str(path))
         except cv2.error as err:
@@ -57,7 +57,7 @@ class OnnxDetector:
             boxes, scores = rows[:, :4], rows[:, 5:] * rows[:, 4:5]
         if scores.shape[1] != len(self.classes):
             raise DetectionError(f"{self.cfg.model}: the model gives {scores.shape[1]} class scores, "
-                                 f"select.onnx.classes lists {len(self.classes)}")
+                                 f"select.measure.onnx.classes lists {len(self.classes)}")
         best = scores.argmax(axis=1)
         conf = scores[np.arange(len(best)), best]
         out = []

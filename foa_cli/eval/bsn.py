@@ -20,8 +20,16 @@ import numpy as np
 from foa_cli.errors import ArtifactError, UsageError
 from foa_cli.recording.types import Skeleton
 
-FEATURES = 11
-CLASSES = ("apple", "bottle", "bowl", "cup", "microwave", "orange", "refrigerator")
+FEATURES = 11  # 10 from the recording (features), and the target's class (with_class)
+SCHEMA = "foa.bsn/v2"  # v2: the model keeps the class vocabulary it was trained with
+
+
+@dataclass(frozen=True)
+class Model:
+    """A trained BSN baseline and the target classes it knows, in the order its class feature numbers them."""
+
+    net: Any
+    classes: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -44,7 +52,12 @@ def _nearest(points: np.ndarray, tips: np.ndarray) -> np.ndarray:
 
 def features(arrays: dict[str, Any], skeleton: Skeleton, target_class: str, handtips: tuple[int, int],
              min_score: float) -> np.ndarray:
-    """Per-step features from detections.npz arrays and the skeleton (T x FEATURES), detections from ``min_score``."""
+    """Per-step features from detections.npz arrays and the skeleton (T x FEATURES - 1), detections from ``min_score``.
+
+    The target's class tells which detections are the target's; the class
+    feature itself is appended by :func:`with_class`, with the vocabulary of
+    the model that reads it.
+    """
     st = skeleton.stamps_ns
     secs = (st - st[0]) / 1e9
     cols = []
@@ -75,9 +88,13 @@ def features(arrays: dict[str, Any], skeleton: Skeleton, target_class: str, hand
         cols.append(np.array([_nearest(per_frame_all[frame_of[k]], tip[k:k + 1])[0] for k in range(len(st))]) if len(frames) else np.full(len(st), 2.0))
         cols.append(np.array([_nearest(per_frame_target[frame_of[k]], tip[k:k + 1])[0] for k in range(len(st))]) if len(frames) else np.full(len(st), 2.0))
     cols += [motion[frame_of] if len(frames) else np.zeros(len(st)), counts[frame_of] / 10.0 if len(frames) else np.zeros(len(st))]
-    klass = (CLASSES.index(target_class) + 1) / len(CLASSES) if target_class in CLASSES else 0.0
-    cols.append(np.full(len(st), klass))
     return np.nan_to_num(np.stack(cols, axis=1).astype(np.float32), nan=2.0, posinf=2.0, neginf=0.0)
+
+
+def with_class(x: np.ndarray, target_class: str, classes: tuple[str, ...]) -> np.ndarray:
+    """``x`` with the class feature: the target class's rank in ``classes`` (1..n) over n; 0 for a class not in it."""
+    klass = (classes.index(target_class) + 1) / len(classes) if target_class in classes else 0.0
+    return np.concatenate([x, np.full((len(x), 1), klass, np.float32)], axis=1)
 
 
 def _net() -> Any:
@@ -126,7 +143,7 @@ def train(sequences: list[Sequence], epochs: int = 300, seed: int = 0) -> Any:
     return net
 
 
-def save(net: Any, path: Path) -> None:
+def save(model: Model, path: Path) -> None:
     import io
 
     import torch
@@ -134,23 +151,23 @@ def save(net: Any, path: Path) -> None:
     from foa_cli import artifacts
 
     buf = io.BytesIO()
-    torch.save({"schema": "foa.bsn/v1", "features": FEATURES, "state": net.state_dict()}, buf)
+    torch.save({"schema": SCHEMA, "features": FEATURES, "classes": list(model.classes), "state": model.net.state_dict()}, buf)
     artifacts.write_atomic(path, buf.getvalue())
 
 
-def load(path: Path) -> Any:
+def load(path: Path) -> Model:
     import torch
 
     try:
         blob = torch.load(path, map_location="cpu", weights_only=True)
     except FileNotFoundError:
         raise ArtifactError(f"{path}: no BSN model; train one with `foa eval-train TRAIN/ -o {path}`") from None
-    if blob.get("schema") != "foa.bsn/v1" or blob.get("features") != FEATURES:
-        raise ArtifactError(f"{path}: not a BSN model of this foa; retrain it with foa eval-train")
+    if blob.get("schema") != SCHEMA or blob.get("features") != FEATURES:
+        raise ArtifactError(f"{path}: not a BSN model of this foa ({blob.get('schema')}); retrain it with foa eval-train")
     net = _net()
     net.load_state_dict(blob["state"])
     net.eval()
-    return net
+    return Model(net, tuple(blob["classes"]))
 
 
 def predict(net: Any, seq: Sequence) -> tuple[int, int]:

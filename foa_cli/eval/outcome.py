@@ -64,8 +64,8 @@ def outcome(rec: str, truth: dict[str, Any], method: str, grasp: Optional[dict[s
 
 def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]:
     """The grasp-release detector over every detected object with a 3D position (no FoA filter)."""
-    every = np.all(np.isfinite(arrays["xyz"]), axis=1) & (arrays["score"] >= cfg.select.min_score)
-    loc = locations(arrays, every, cfg.select.voxel_size_m, cfg.detect)
+    every = np.all(np.isfinite(arrays["xyz"]), axis=1) & (arrays["score"] >= cfg.select.foa.min_score)
+    loc = locations(arrays, every, cfg.select.measure.voxel_size_m, cfg.detect)
     tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
     result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect), cfg.detect)
 

@@ -68,7 +68,7 @@ def _measured(cfg: Config, rec_path: Path, out: Path) -> tuple[dict[str, Any], S
 def _features(cfg: Config, arrays: dict[str, Any], skeleton: Skeleton, truth: dict[str, Any]) -> np.ndarray:
     """The BSN baseline's per-step features, with the target's class (as the paper gave BSN)."""
     return bsn.features(arrays, skeleton, truth["target"]["class_id"], (cfg.recording.handtip_left, cfg.recording.handtip_right),
-                        cfg.select.min_score)
+                        cfg.select.foa.min_score)
 
 
 def _recordings(data: Path, condition: Optional[str] = None) -> list[Path]:
@@ -109,7 +109,8 @@ def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path
         if seq is None:
             outcomes.append(outcome(recording_name(rec_path), truth, "bsn", None, None, "no features"))
             continue
-        g, r = bsn.predict(net, bsn.Sequence(seq["stamps_ns"], seq["x"]))
+        x = bsn.with_class(seq["x"], truth["target"]["class_id"], net.classes)
+        g, r = bsn.predict(net.net, bsn.Sequence(seq["stamps_ns"], x))
         outcomes.append(outcome(recording_name(rec_path), truth, "bsn", {"stamp_ns": g}, {"stamp_ns": r}))
     rows = summarise(outcomes)
     by_kinematics = summarise([o for o in outcomes if o.kinematics], "kinematics")
@@ -123,7 +124,7 @@ def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path
     return rows, report / "report.json"
 
 
-def _train_one(args: tuple[Config, Path, Path]) -> Optional[tuple[np.ndarray, np.ndarray, int, int]]:
+def _train_one(args: tuple[Config, Path, Path]) -> Optional[tuple[np.ndarray, np.ndarray, int, int, str]]:
     cfg, rec_path, out = args
     truth = truth_of(rec_path)
     assert truth is not None
@@ -133,7 +134,8 @@ def _train_one(args: tuple[Config, Path, Path]) -> Optional[tuple[np.ndarray, np
         return None
     x = _features(cfg, arrays, skeleton, truth)
     st = skeleton.stamps_ns
-    return st, x, int(np.argmin(np.abs(st - truth["grasp"]["stamp_ns"]))), int(np.argmin(np.abs(st - truth["release"]["stamp_ns"])))
+    return (st, x, int(np.argmin(np.abs(st - truth["grasp"]["stamp_ns"]))), int(np.argmin(np.abs(st - truth["release"]["stamp_ns"]))),
+            truth["target"]["class_id"])
 
 
 def train_dataset(cfg: Config, data: Path, model: Path, work: Path, jobs: int = 1, epochs: int = 300,
@@ -141,6 +143,7 @@ def train_dataset(cfg: Config, data: Path, model: Path, work: Path, jobs: int = 
     """Train the BSN baseline on the recordings of ``condition`` (clean, as in the paper) under ``data``; the number used."""
     recs = _recordings(data, condition)
     got = [g for g in _map(_train_one, [(cfg, r, work) for r in recs], jobs, progress) if g is not None]
-    net = bsn.train([bsn.Sequence(st, x, s, e) for st, x, s, e in got], epochs=epochs)
-    bsn.save(net, model)
+    classes = tuple(sorted({klass for *_, klass in got}))  # the vocabulary of the class feature: the training targets'
+    net = bsn.train([bsn.Sequence(st, bsn.with_class(x, klass, classes), s, e) for st, x, s, e, klass in got], epochs=epochs)
+    bsn.save(bsn.Model(net, classes), model)
     return len(got)

@@ -53,7 +53,7 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
                                 "(another run); rerun foa select --force")
         skeleton = rec.skeleton()
         tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
-        loc = locations(arrays, arrays["target_mask"], cfg.select.voxel_size_m, cfg.detect)
+        loc = locations(arrays, arrays["target_mask"], cfg.select.measure.voxel_size_m, cfg.detect)
         result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect), cfg.detect)
         klass = sel_doc["target_class"]
         doc = {"foa_version": __version__, "inputs_sha256": key, "recording": rec.name, "frame": rec.env_frame,

@@ -17,6 +17,7 @@ from typing import Any, Optional, Union
 
 from foa_cli.config import ParseConfig
 from foa_cli.stages.parse.backends import Backend, ParserInfo, Token, describe
+from foa_cli.stages.select import COLOR_LABELS  # the attribute FoA says only the colours select measures
 
 SCHEMA = "foa.parse/v1"
 _REFERRING = {"it", "them", "this", "that", "these", "those"}
@@ -181,7 +182,7 @@ def _words(tree: Tree, kb: ParseConfig, head: Token) -> list[str]:
     for c in sorted(tree.children(head, "compound"), key=lambda c: c.i):
         if c.i > head.i or c.upos not in ("NOUN", "PROPN") or c.lemma in kb.quantity_nouns:
             continue
-        if c.lower in kb.colors or c.lower in SIZES or c.lower in POSITIONS:
+        if c.lower in COLOR_LABELS or c.lower in SIZES or c.lower in POSITIONS:
             continue
         out += _words(tree, kb, c) + [tree.names.get(c.i, c.lower)]
     return out
@@ -249,7 +250,7 @@ def _attributes(tree: Tree, kb: ParseConfig, noun: Token, carrier: Token, verb: 
     attrs: dict[str, Any] = {}
     for w in sorted(set(words), key=lambda t: t.i):
         lower = w.lower
-        if lower in kb.colors and lower not in colors:
+        if lower in COLOR_LABELS and lower not in colors:
             colors.append(lower)
         elif lower in SIZES and w.upos in ("ADJ", "NOUN", "PROPN", "ADV"):
             attrs.setdefault("size", SIZES[lower])

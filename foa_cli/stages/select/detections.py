@@ -54,11 +54,6 @@ class DetectionTable:
         return cls(**{k: data[k] for k in cls.__dataclass_fields__})
 
 
-def floor_score(cfg: Config) -> float:
-    """The lowest score kept in detections.npz: the target's weak detections may count (select.weak_score)."""
-    return min(cfg.select.min_score, cfg.select.weak_score)
-
-
 def _hands_px(rec: Recording, skeleton: Optional[Skeleton], frame: Frame, cam_T_env: NDArray[np.float64]) -> NDArray[np.float64]:
     if skeleton is None:
         return np.zeros((0, 2))
@@ -75,9 +70,9 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     u, v = np.meshgrid(np.arange(cam.width, dtype=np.float64), np.arange(cam.height, dtype=np.float64))
     rx, ry = cam.pixel_rays(u, v)
     rays = np.stack([rx, ry], axis=-1)
-    floor = floor_score(cfg)
+    floor = cfg.select.measure.min_score
     found = detectors.make(detector, rec, cfg, floor)
-    crops = detector == "ssd-coco" and cfg.select.ssd.hand_crops  # only ssd-coco looks around the hands
+    crops = detector == "ssd-coco" and cfg.select.measure.ssd.hand_crops  # only ssd-coco looks around the hands
     skeleton = _optional_skeleton(rec)
     gap = int(cfg.recording.skeleton_max_gap_s * 1e9)
     rows: list[tuple[Any, ...]] = []
@@ -95,7 +90,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
             if box.score < floor:
                 continue
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
-                        float(cam.k[0, 0]), cfg.select, body)
+                        float(cam.k[0, 0]), cfg.select.measure, body)
             occ.append((len(rows), m.voxels, m.voxel_counts, m.voxel_centroids))
             surf.append((len(rows), m.surface))
             rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent,

@@ -91,24 +91,24 @@ def hysteresis(stamp_ns: NDArray[np.int64], xyz: Array, strong: NDArray[np.bool_
 def select_target(table: DetectionLike, target: Target, target_class: str, cfg: SelectConfig) -> Selection:
     """Filter by the target-name FoA, then the attribute FoA (paper Fig. 3 b).
 
-    Detections of the target's class scoring at least ``cfg.min_score`` are
-    confident. The target's weaker detections (down to ``cfg.weak_score``), and
-    those of the classes the detector mistakes it for (``cfg.confusions``, at
-    any score from ``cfg.weak_score``), count by hysteresis: only where they
-    continue the confident ones: within ``cfg.weak_radius_m`` of them, or
-    ``cfg.weak_radius_extent`` of the object's extent when that is larger (a
+    Detections of the target's class scoring at least ``cfg.foa.min_score`` are
+    confident. The target's weaker detections (down to ``cfg.foa.weak_score``), and
+    those of the classes the detector mistakes it for (``cfg.foa.confusions``, at
+    any score from ``cfg.foa.weak_score``), count by hysteresis: only where they
+    continue the confident ones: within ``cfg.foa.weak_radius_m`` of them, or
+    ``cfg.foa.weak_radius_extent`` of the object's extent when that is larger (a
     fridge's mean position moves farther than a cup's as its door swings and
     its box changes).
     """
     has_3d = np.all(np.isfinite(table.xyz), axis=1)
-    confident = table.score >= cfg.min_score
+    confident = table.score >= cfg.foa.min_score
     names = table.class_id == target_class
-    confused = np.isin(table.class_id, list(cfg.confusions.get(target_class, ())))
+    confused = np.isin(table.class_id, list(cfg.foa.confusions.get(target_class, ())))
     colours = color_mask(table.color, target.attributes.get("color"))
-    candidate = colours & has_3d & (table.score >= cfg.weak_score)
+    candidate = colours & has_3d & (table.score >= cfg.foa.weak_score)
     weak = candidate & ((names & ~confident) | confused)
-    radius = np.maximum(cfg.weak_radius_m, cfg.weak_radius_extent * np.nan_to_num(table.extent))
+    radius = np.maximum(cfg.foa.weak_radius_m, cfg.foa.weak_radius_extent * np.nan_to_num(table.extent))
     target_mask = hysteresis(table.stamp_ns, table.xyz, candidate & names & confident, weak,
-                             radius, int(round(cfg.weak_gap_s * 1e9)))
+                             radius, int(round(cfg.foa.weak_gap_s * 1e9)))
     return Selection(target_class, (names & confident) | target_mask, colours, target_mask,
-                     confident | target_mask, voxel_of(table.xyz, cfg.voxel_size_m))
+                     confident | target_mask, voxel_of(table.xyz, cfg.measure.voxel_size_m))

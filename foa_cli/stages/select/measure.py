@@ -14,10 +14,10 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from foa_cli.config import SelectConfig
+from foa_cli.config import MeasureConfig
 from foa_cli.geometry import Array, apply
+from foa_cli.stages.select import COLOR_LABELS
 
-COLOR_LABELS = ("red", "yellow", "green", "cyan", "blue", "magenta", "black", "white")
 _GREY = 8
 _MAX_POINTS = 6000  # points kept per detection; a larger box is subsampled evenly
 SURFACE_POINTS = 64  # points kept in detections.npz per detection, for contact by surface distance
@@ -42,7 +42,7 @@ _HUE_LABEL = (((np.arange(256) + 15) // 30) % 6).astype(np.uint8)
 _HUE_BIN = ((np.arange(256) // 5) * 16).astype(np.uint16)
 
 
-def pixel_labels(hsv: NDArray[np.uint8], cfg: SelectConfig) -> NDArray[np.uint8]:
+def pixel_labels(hsv: NDArray[np.uint8], cfg: MeasureConfig) -> NDArray[np.uint8]:
     """Colour label of each pixel: 0..5 hues (red..magenta), 6 black, 7 white, 8 grey."""
     s, v = hsv[..., 1], hsv[..., 2]
     labels = _HUE_LABEL[hsv[..., 0]]
@@ -91,7 +91,7 @@ def _background(hsv: NDArray[np.uint8], inner: tuple[int, int, int, int], outer:
 
 
 def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], rays: Array, box: Array,
-            env_T_cam: Array, fx: float, cfg: SelectConfig, body: Optional[Array] = None) -> Measurement:
+            env_T_cam: Array, fx: float, cfg: MeasureConfig, body: Optional[Array] = None) -> Measurement:
     """Colour and 3D of one detection (paper III-B-2), robust to background and occluders.
 
     Pixels of the background's colours (taken from a ring around the box) are

@@ -18,20 +18,18 @@ from foa_cli.stages.parse.parser import Target
 from foa_cli.stages.select.detections import DetectionTable, Progress, measure_recording
 from foa_cli.stages.select.foa import Selection, match_class, select_target
 
-# select settings that do not change what is detected and measured, only what the FoA keeps
-_FOA_ONLY = ("synonyms", "detector", "confusions", "weak_radius_m", "weak_radius_extent", "weak_gap_s")
-
 
 def detections_key(rec: Recording, cfg: Config, detector: str) -> str:
-    """What detections.npz depends on: the recording, the detector and the measurement settings."""
-    sel = {k: v for k, v in dataclasses.asdict(cfg.select).items() if k not in _FOA_ONLY}
-    return artifacts.digest("detections", artifacts.DETECTIONS_SCHEMA, __version__, rec.fingerprint(), detector, dataclasses.asdict(cfg.recording), sel)
+    """What detections.npz depends on: the recording, the detector (resolved) and select.measure; not select.foa."""
+    measure = {k: v for k, v in dataclasses.asdict(cfg.select.measure).items() if k != "detector"}  # resolved: ``detector``
+    return artifacts.digest("detections", artifacts.DETECTIONS_SCHEMA, __version__, rec.fingerprint(), detector,
+                            dataclasses.asdict(cfg.recording), measure)
 
 
 def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], out: Path, force: bool,
                         progress: Progress = None) -> tuple[DetectionTable, dict[str, Any], str]:
     """detections.npz: every detection measured, cached by recording and detector."""
-    name = detectors.resolve(detector or cfg.select.detector, rec)
+    name = detectors.resolve(detector or cfg.select.measure.detector, rec)
     key = detections_key(rec, cfg, name)
     folder = artifacts.stage_dir(out, rec.name)
     path = folder / artifacts.DETECTIONS_NPZ
@@ -43,7 +41,7 @@ def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], ou
             "recording": rec.name, "dropped": dict(sorted(rec.dropped.items())),
             "undecodable": dict(sorted(rec.decoder.failures.items()))}
     artifacts.write_npz(path, {**table.arrays(), "meta": np.array(json.dumps(meta, sort_keys=True))})
-    pipeline.record(folder, "detections", key, (artifacts.DETECTIONS_NPZ,), config_sha256=cfg.digest("recording", "select"))
+    pipeline.record(folder, "detections", key, (artifacts.DETECTIONS_NPZ,), config_sha256=_digest(cfg, "measure"))
     return table, meta, key
 
 
@@ -65,13 +63,13 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
     if pipeline.fresh(folder, "select", key, force, _SELECT_DEPS):
         return artifacts.read_json(path, artifacts.SELECT_SCHEMA)
     classes = detectors.kind(det_name).classes(rec, cfg)
-    target_class = match_class(target, classes, cfg.select.synonyms)
+    target_class = match_class(target, classes, cfg.select.foa.synonyms)
     if target_class is None:
         raise NoTargetError(f"{recording}: the detector ({det_name}) has no class for {target.name!r}; "
-                            f"add a synonym with --set select.synonyms.{target.name.replace(' ', '_')}=CLASS (classes: {', '.join(classes[:30])})")
+                            f"add a synonym with --set select.foa.synonyms.{target.name.replace(' ', '_')}=CLASS (classes: {', '.join(classes[:30])})")
     sel = select_target(table, target, target_class, cfg.select)
     _require_target(recording, target, target_class, table, sel)
-    doc = _select_summary(rec, table, sel, target, det_meta, key, cfg.select.min_score)
+    doc = _select_summary(rec, table, sel, target, det_meta, key, cfg.select.foa.min_score)
     arrays = {**table.arrays(), "t": rec.t(table.stamp_ns), "voxel": sel.voxel, "name_mask": sel.name_mask,
               "color_mask": sel.color_mask, "target_mask": sel.target_mask, "kept": sel.kept,
               "meta": np.array(json.dumps({"schema": artifacts.SELECT_SCHEMA, "foa_version": __version__, "inputs_sha256": key}))}
@@ -118,3 +116,8 @@ def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, targe
                    for v, ix in sorted(voxels.items())],
         "dropped": det_meta.get("dropped", {}), "undecodable": det_meta.get("undecodable", {}),
     }
+
+
+def _digest(cfg: Config, part: str) -> str:
+    """The hash of the recording section and one part of the select section (the lock entry's config_sha256)."""
+    return artifacts.digest(dataclasses.asdict(cfg.recording), dataclasses.asdict(getattr(cfg.select, part)))

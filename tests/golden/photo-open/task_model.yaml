@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 83b40e260d688f71
+inputs_sha256: e30dd6faa0e7fefc
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 0b8020f46230030c
+inputs_sha256: c39be12878325bda
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
