@@ -15,7 +15,7 @@ from foa_cli.config import Config
 from foa_cli.errors import FoaError, UsageError
 from foa_cli.eval import bsn
 from foa_cli.eval.outcome import Outcome, histogram_figure, markdown_table, no_foa, outcome, summarise, truth_of
-from foa_cli.recording.reader import find_recordings, recording_name
+from foa_cli.recording.files import find_recordings, recording_name
 from foa_cli.recording.types import Skeleton
 from foa_cli.stages.detect.stage import detect_recording
 from foa_cli.stages.parse.backends import load_backend, resolve_backend

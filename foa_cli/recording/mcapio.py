@@ -10,16 +10,14 @@ reader, which takes every valid MCAP file.
 
 from __future__ import annotations
 
-import contextlib
 import heapq
 import io
 import os
 import struct
 import zlib
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, BinaryIO, Optional
 
@@ -39,57 +37,12 @@ from mcap.records import (
     Statistics,
 )
 from mcap.stream_reader import StreamReader, breakup_chunk
-from mcap_ros2.decoder import DecoderFactory
 
 from foa_cli.errors import RecordingError, TruncatedRecordingError
+from foa_cli.recording.records import ChannelStats, FileScan, RawMessage
 
 MAGIC = b"\x89MCAP0\r\n"
 _SUPPORTED_COMPRESSION = {"", "zstd", "lz4"}
-
-
-@dataclass
-class ChannelStats:
-    """One channel of a file, with its message count and log-time span (ns)."""
-
-    id: int
-    topic: str
-    message_encoding: str
-    schema_name: str
-    schema_encoding: str
-    count: int = 0
-    first_log_ns: Optional[int] = None
-    last_log_ns: Optional[int] = None
-
-
-@dataclass
-class FileScan:
-    """What one MCAP file holds, from its summary or a streaming pass."""
-
-    path: Path
-    profile: str
-    library: str
-    channels: dict[int, ChannelStats]
-    message_count: int
-    start_ns: Optional[int]
-    end_ns: Optional[int]
-    attachments: int
-    metadata: int
-    compressions: set[str] = field(default_factory=set)
-    from_summary: bool = False
-    truncated_at: Optional[int] = None
-
-
-@dataclass(frozen=True)
-class RawMessage:
-    """One Message record with its channel's topic and schema."""
-
-    topic: str
-    schema_name: str
-    message_encoding: str
-    log_time_ns: int
-    data: bytes
-    channel_id: int
-    schema: Optional[Schema]
 
 
 def _wrap(path: Path, err: Exception) -> RecordingError:
@@ -406,39 +359,3 @@ def _iter_streaming(f: BinaryIO, topics: Optional[set[str]]) -> Iterator[RawMess
             channels[record.id] = record
 
 
-class Ros2Decoder:
-    """Decodes CDR messages per schema; a message that fails is counted, not fatal."""
-
-    def __init__(self) -> None:
-        self._factory = DecoderFactory()
-        self._decoders: dict[tuple[int, str], Optional[Callable[[bytes], Any]]] = {}
-        self.failures: dict[str, int] = {}
-
-    def decode(self, message: RawMessage) -> Any:
-        """The decoded ROS 2 message, or None when it cannot be decoded."""
-        key = (message.schema.id if message.schema else 0, message.schema_name)
-        if key not in self._decoders:
-            self._decoders[key] = self._make(message)
-        decoder = self._decoders[key]
-        if decoder is None:
-            self._fail(message.topic)
-            return None
-        try:
-            return decoder(message.data)
-        except Exception:  # malformed CDR raises struct.error, IndexError, ValueError...
-            self._fail(message.topic)
-            return None
-
-    def _make(self, message: RawMessage) -> Optional[Callable[[bytes], Any]]:
-        if message.message_encoding != "cdr" or message.schema is None:
-            return None
-        # The vendored rosidl parser prints "Error with:" lines on schemas it
-        # cannot parse (service events); keep them off the user's terminal.
-        with contextlib.redirect_stderr(io.StringIO()):
-            try:
-                return self._factory.decoder_for("cdr", message.schema)
-            except Exception:
-                return None
-
-    def _fail(self, topic: str) -> None:
-        self.failures[topic] = self.failures.get(topic, 0) + 1

@@ -16,87 +16,20 @@ from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
-import yaml
 
 from foa_cli.config import RecordingConfig
 from foa_cli.errors import RecordingError
 from foa_cli.geometry import apply
 from foa_cli.recording import decode, fastcdr, mcapio
+from foa_cli.recording.files import file_fingerprint, recording_files, recording_name
+from foa_cli.recording.prefetch import prefetched
+from foa_cli.recording.records import RawMessage
 from foa_cli.recording.roles import COMPRESSED, Role, normalise_type, require, resolve_roles
+from foa_cli.recording.ros2 import Ros2Decoder
 from foa_cli.recording.tf import TfBuffer
 from foa_cli.recording.types import NUM_JOINTS, CameraModel, Detection, Frame, Skeleton
 
 _EMIT_LAG_NS = 1_000_000_000  # a colour image waits at most 1 s of log time for its depth
-
-
-def _prefetched(items: Iterator[Any], depth: int) -> Iterator[Any]:
-    """Run an iterator in a thread, ``depth`` items ahead; its exceptions are raised here."""
-    import queue
-    import threading
-
-    q: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=depth)
-    stop = threading.Event()
-
-    def work() -> None:
-        try:
-            for item in items:
-                while not stop.is_set():
-                    try:
-                        q.put(("item", item), timeout=0.1)
-                        break
-                    except queue.Full:
-                        continue
-                if stop.is_set():
-                    return
-            q.put(("end", None))
-        except BaseException as err:  # handed to the consumer
-            q.put(("error", err))
-
-    thread = threading.Thread(target=work, daemon=True)
-    thread.start()
-    try:
-        while True:
-            kind, value = q.get()
-            if kind == "item":
-                yield value
-            elif kind == "error":
-                raise value
-            else:
-                return
-    finally:
-        stop.set()
-        thread.join(timeout=5)
-
-
-def recording_files(path: Path) -> list[Path]:
-    """The MCAP files of a recording: the file itself, or a rosbag2 folder's."""
-    if not path.is_dir():
-        return [path]
-    meta = path / "metadata.yaml"
-    if not meta.exists():
-        raise RecordingError(f"{path}: a folder without metadata.yaml is no rosbag2 recording")
-    try:
-        info = yaml.safe_load(meta.read_text()) or {}
-        rel = info["rosbag2_bagfile_information"].get("relative_file_paths") or []
-    except (yaml.YAMLError, KeyError, TypeError, AttributeError) as err:
-        raise RecordingError(f"{meta}: not a rosbag2 metadata file ({err})") from err
-    files = [path / Path(r).name for r in rel if str(r).endswith(".mcap")]
-    files = files or sorted(path.glob("*.mcap"))
-    if not files:
-        raise RecordingError(f"{path}: the rosbag2 folder lists no .mcap file")
-    return files
-
-
-def find_recordings(root: Path) -> list[Path]:
-    """Every recording under ``root``: rosbag2 folders, and .mcap files outside them, sorted."""
-    bags = sorted(p.parent for p in root.rglob("metadata.yaml"))
-    files = sorted(p for p in root.rglob("*.mcap") if not any(b in p.parents for b in bags))
-    return sorted(bags + files)
-
-
-def recording_name(path: Path) -> str:
-    """The name artifacts are stored under: the file stem or the folder name."""
-    return path.name if path.is_dir() else path.stem
 
 
 class Recording:
@@ -108,10 +41,10 @@ class Recording:
         self.salvage = cfg.salvage if salvage is None else salvage
         self.files = recording_files(self.path)
         self.scans = [mcapio.scan(f, self.salvage) for f in self.files]
-        self.decoder = mcapio.Ros2Decoder()
+        self.decoder = Ros2Decoder()
         self.dropped: Counter[str] = Counter()
         self._skeleton: Optional[Skeleton] = None
-        self._small: Optional[dict[str, list[mcapio.RawMessage]]] = None
+        self._small: Optional[dict[str, list[RawMessage]]] = None
         self._check_encodings()
 
     # -- summary ---------------------------------------------------------------
@@ -147,7 +80,7 @@ class Recording:
         """
         h = hashlib.sha256()
         for f in self.files:
-            h.update(_file_fingerprint(f).encode())
+            h.update(file_fingerprint(f).encode())
         return h.hexdigest()[:16]
 
     def t(self, stamp_ns: Any) -> Any:
@@ -189,7 +122,7 @@ class Recording:
     # -- raw iteration ---------------------------------------------------------
     _SMALL_ROLES = ("skeleton", "tf", "tf_static", "transcript", "detections", "camera_info")
 
-    def raw_messages(self, topics: set[str]) -> Iterator[mcapio.RawMessage]:
+    def raw_messages(self, topics: set[str]) -> Iterator[RawMessage]:
         """Undecoded messages of ``topics``, file after file.
 
         The small topics (skeleton, TF, transcript, detections, intrinsics) sit
@@ -201,7 +134,7 @@ class Recording:
             small: set[str] = {t for r in self._SMALL_ROLES if (t := self.roles[r].topic)}
             if topics and topics <= small and (self._small is None or topics <= self._small.keys()):
                 if self._small is None:
-                    cache: dict[str, list[mcapio.RawMessage]] = {t: [] for t in small}
+                    cache: dict[str, list[RawMessage]] = {t: [] for t in small}
                     for f in self.files:
                         for raw in mcapio.iter_messages(f, small, self.salvage):
                             cache[raw.topic].append(raw)
@@ -213,7 +146,7 @@ class Recording:
         for f in self.files:
             yield from mcapio.iter_messages(f, topics, self.salvage)
 
-    def messages(self, topics: set[str]) -> Iterator[tuple[mcapio.RawMessage, Any]]:
+    def messages(self, topics: set[str]) -> Iterator[tuple[RawMessage, Any]]:
         """(raw, decoded) messages of ``topics``; undecodable ones are counted."""
         for raw in self.raw_messages(topics):
             msg = self.decoder.decode(raw)
@@ -373,7 +306,7 @@ class Recording:
         if prefetch <= 0:
             yield from self._frames()
             return
-        yield from _prefetched(self._frames(), prefetch)
+        yield from prefetched(self._frames(), prefetch)
 
     def _frames(self) -> Iterator[Frame]:
         """Colour frames in stamp order, each with the depth nearest in stamp.
@@ -430,28 +363,4 @@ class Recording:
             self.dropped["colour frame without depth within tolerance"] += 1
         return Frame(stamp, colour, depth, str(msg.header.frame_id).lstrip("/"))
 
-
-FULL_HASH_BYTES = 512 << 20  # files up to this size are fingerprinted by their whole content
-FINGERPRINT_BLOCKS = 64  # blocks of 64 KiB sampled from a larger file, besides its head and its last MiB
-_FINGERPRINTS: dict[tuple[str, int, int, int], str] = {}
-
-
-def _file_fingerprint(f: Path) -> str:
-    st = f.stat()
-    memo = (str(f.resolve()), st.st_size, st.st_mtime_ns, st.st_ino)
-    if memo in _FINGERPRINTS:
-        return _FINGERPRINTS[memo]
-    h = hashlib.sha256(str(st.st_size).encode())
-    with f.open("rb") as fh:
-        if st.st_size <= FULL_HASH_BYTES:
-            for block in iter(lambda: fh.read(1 << 20), b""):
-                h.update(block)
-        else:
-            for k in range(FINGERPRINT_BLOCKS + 1):
-                fh.seek(k * (st.st_size - 65536) // FINGERPRINT_BLOCKS)
-                h.update(fh.read(65536))
-            fh.seek(st.st_size - 1_048_576)
-            h.update(fh.read())
-    _FINGERPRINTS[memo] = digest = h.hexdigest()
-    return digest
 

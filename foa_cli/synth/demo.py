@@ -1,4 +1,4 @@
-"""Scripted demonstrations: the scene, the demonstrator's hands and body, the truth.
+"""Scripted demonstrations: the scene (scene.py), the demonstrator's hands and body (motion.py), the truth.
 
 Times are seconds from the demonstration's start; positions metres in
 ``world`` (z up). The demonstrator stands across the table from the robot's
@@ -7,177 +7,35 @@ camera, facing it, so their right hand appears on the image's left.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Optional
+from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
-from foa_cli.geometry import Array, min_jerk, rotation_about
+from foa_cli.geometry import Array, rotation_about
+from foa_cli.synth.motion import Kinematics, Track, body_joints
+from foa_cli.synth.scene import (
+    APPLIANCES,
+    DRAWN_APPLIANCES,
+    HANDLE_RADIUS,
+    KINDS,
+    KITCHEN_WALL,
+    PHOTO_KINDS,
+    SHIRTS,
+    SKIN,
+    TABLE_Z,
+    WALL,
+    Appliance,
+    SceneObject,
+    pick_place_scene,
+    placed_visibly,
+    spoken_instruction,
+)
 
-COLOURS_BGR: dict[str, tuple[int, int, int]] = {
-    "red": (40, 40, 200), "yellow": (30, 210, 225), "green": (50, 170, 40),
-    "cyan": (210, 200, 40), "blue": (200, 70, 30), "magenta": (190, 50, 190),
-    "black": (25, 25, 25), "white": (235, 235, 235),
-}
-TABLE_Z = 0.75
-# class -> (shape, size, colours it comes in, spoken names)
-KINDS: dict[str, tuple[str, tuple[float, ...], tuple[str, ...], tuple[str, ...]]] = {
-    "cup": ("cylinder", (0.04, 0.10), tuple(COLOURS_BGR), ("cup", "mug")),
-    "bowl": ("cylinder", (0.075, 0.06), tuple(COLOURS_BGR), ("bowl",)),
-    "bottle": ("cylinder", (0.035, 0.22), ("green", "blue", "white", "red"), ("bottle",)),
-    "apple": ("sphere", (0.04,), ("red", "green", "yellow"), ("apple",)),
-    "orange": ("sphere", (0.042,), ("orange",), ("orange",)),
-}
-EXTRA_BGR = {"orange": (20, 130, 240)}
-# With --photos, objects are drawn from real photographs (sprites/) that a COCO detector recognises.
-PHOTO_KINDS: dict[str, tuple[str, tuple[float, ...], tuple[str, ...], tuple[str, ...]]] = {
-    "cup": ("cylinder", (0.06, 0.08), ("red",), ("cup",)),
-    "apple": ("sphere", (0.05,), ("red",), ("apple",)),
-    "orange": ("sphere", (0.05,), ("orange",), ("orange",)),
-}
-APPLIANCES = {  # class -> (half extents x, y, z; standing on; spoken name)
-    "microwave": ((0.18, 0.25, 0.15), TABLE_Z, "microwave"),
-    "refrigerator": ((0.30, 0.30, 0.80), 0.0, "fridge"),  # stands on the floor beside the table
-}
-# With --photos, the open scenario's fridge has a drawn front (synth/fronts.py) and faces the camera from
-# beside the table: class -> (half extents, centre x, y, yaw; spoken name). A drawn microwave front was not
-# recognised (SSD-MobileNetV2 COCO: at most 0.33, in no pose reliably), so there is none.
-DRAWN_APPLIANCES = {"refrigerator": ((0.36, 0.34, 0.88), (2.0, -1.6, np.deg2rad(22.0)), "fridge")}
-WALL = (200, 205, 210)
-KITCHEN_WALL = (90, 110, 150)  # a warm wall: against the default grey one SSD scored the fridge 0.3, not 0.84
-SHIRTS = ((90, 60, 50), (60, 60, 60), (40, 90, 120), (110, 110, 100))
-SKIN = (120, 150, 195)
-HANDLE_RADIUS = 0.02  # the appliance's handle, drawn as a sphere
+__all__ = ["KINDS", "PHOTO_KINDS", "SKIN", "TABLE_Z", "Appliance", "Demo", "Kinematics", "SceneObject", "Track", "body_joints",
+           "build"]
+
 TOUCH_M = 1e-4  # the true fingertip touches a surface within this
-
-
-@dataclass(frozen=True)
-class Kinematics:
-    """How this demonstrator's hand meets and leaves the object, drawn per recording (the truth records it).
-
-    - ``at-rest``: the reach ends on the object's surface; contact is where the hand stops (and, at the
-      release, where it starts to leave).
-    - ``decelerating``: the fingertip meets the surface while the hand still decelerates and goes on
-      ``overshoot_m`` past it as the fingers close, and holds it so; at the release the hand starts to
-      move that far inside the grip, and contact ends once it is out.
-    The object first moves ``grasp_pause_s`` after contact; the hand lets go ``release_pause_s`` after
-    the object comes to rest.
-    """
-
-    contact: str
-    overshoot_m: float
-    grasp_pause_s: float
-    release_pause_s: float
-    skeleton_hz: float
-    tip_offset_m: tuple[float, float, float]  # where the tracker's hand-tip joint sits from the true fingertip
-
-    @staticmethod
-    def draw(rng: np.random.Generator, skeleton_hz: float = 0.0, cap_m: float = 0.04) -> Kinematics:
-        contact = str(rng.choice(["at-rest", "decelerating"]))
-        over = float(rng.uniform(0.01, cap_m)) if contact == "decelerating" else 0.0
-        pauses = rng.uniform(0.1, 0.6, 2)
-        hz = float(skeleton_hz) if skeleton_hz > 0 else float(rng.choice([15.0, 30.0]))
-        # A few cm, in any direction: the body tracker's hand tip is not the fingertip.
-        direction = rng.normal(0, 1, 3)
-        offset = direction / np.linalg.norm(direction) * rng.uniform(0.005, 0.025)
-        return Kinematics(contact, over, float(pauses[0]), float(pauses[1]), hz,
-                          (float(offset[0]), float(offset[1]), float(offset[2])))
-
-
-@dataclass
-class Track:
-    """A piecewise min-jerk path through keyframes (time s, position m).
-
-    A segment may arc: it rises ``arc`` metres at its middle, as a hand that
-    reaches over a table does, without stopping on the way.
-    """
-
-    times: list[float] = field(default_factory=list)
-    points: list[Array] = field(default_factory=list)
-    arcs: list[float] = field(default_factory=list)
-
-    def key(self, t: float, p: Array, arc: float = 0.0) -> None:
-        self.times.append(float(t))
-        self.points.append(np.asarray(p, dtype=np.float64))
-        self.arcs.append(float(arc))
-
-    def at(self, t: float) -> Array:
-        ts = self.times
-        if t <= ts[0]:
-            return self.points[0].copy()
-        if t >= ts[-1]:
-            return self.points[-1].copy()
-        i = int(np.searchsorted(ts, t, side="right"))
-        s = (t - ts[i - 1]) / max(ts[i] - ts[i - 1], 1e-9)
-        a = float(min_jerk(np.array(s)))
-        out = (1 - a) * self.points[i - 1] + a * self.points[i]
-        if self.arcs[i]:
-            out[2] += self.arcs[i] * np.sin(np.pi * a)
-        return out
-
-
-@dataclass
-class SceneObject:
-    """A rigid object: class, colour, shape, and where it rests at the start."""
-
-    ident: int
-    class_id: str
-    colour: str
-    shape: str
-    size: tuple[float, ...]
-    position: Array  # base centre (cylinder) or centre (sphere), world
-
-    @property
-    def centre(self) -> Array:
-        """The object's centre of volume, world."""
-        if self.shape == "cylinder":
-            result: Array = self.position + np.array([0, 0, self.size[1] / 2])
-            return result
-        return self.position.copy()
-
-    @property
-    def albedo(self) -> Array:
-        return np.array(COLOURS_BGR.get(self.colour) or EXTRA_BGR[self.colour], dtype=np.float64)
-
-
-@dataclass
-class Appliance:
-    """A box with a door on its local +y face, hinged at its local -x edge, turned ``yaw`` about z."""
-
-    ident: int
-    class_id: str
-    centre: Array
-    half: Array
-    max_angle: float
-    yaw: float = 0.0
-    drawn: bool = False  # a fridge whose door and inside are pictures (synth/fronts.py)
-
-    @property
-    def rot(self) -> Array:
-        """world_R_box."""
-        return rotation_about(np.array([0, 0, 1.0]), self.yaw)
-
-    @property
-    def hinge(self) -> Array:
-        result: Array = self.centre + self.rot @ np.array([-self.half[0], self.half[1], 0.0])
-        return result
-
-    @property
-    def width(self) -> float:
-        return float(2 * self.half[0])
-
-    def handle(self, angle: float) -> Array:
-        """The handle's position with the door open by ``angle`` radians."""
-        a, r = self.yaw + angle, self.width - 0.05
-        offset = np.array([np.cos(a) * r - np.sin(a) * 0.04, np.sin(a) * r + np.cos(a) * 0.04, 0.0])
-        result: Array = self.hinge + offset + np.array([0, 0, 0.1 * self.half[2]])
-        return result
-
-    def door(self, angle: float) -> tuple[Array, Array, Array]:
-        """Door centre, half extents and world_R_door."""
-        rot = rotation_about(np.array([0, 0, 1.0]), self.yaw + angle)
-        local = np.array([self.half[0], 0.015, 0.0])
-        return self.hinge + rot @ local, np.array([self.half[0], 0.015, self.half[2] * 0.97]), rot
 
 
 @dataclass
@@ -239,99 +97,6 @@ def _other(side: str) -> str:
     return "left" if side == "right" else "right"
 
 
-def _place_free(rng: np.random.Generator, taken: list[Array], lo: Array, hi: Array, gap: float,
-                hides: Optional[Array] = None, camera_x: float = 0.0) -> Array:
-    """A random spot at least ``gap`` from every taken one (and, with ``hides``, not in front of it)."""
-    for _ in range(400):
-        p = rng.uniform(lo, hi)
-        if all(np.linalg.norm(p[:2] - q[:2]) >= gap for q in taken) and (hides is None or not _in_front(p, hides, camera_x)):
-            return p
-    return rng.uniform(lo, hi)
-
-
-def _in_front(a: Array, b: Array, camera_x: float, width: float = 0.12) -> bool:
-    """True when an object at ``a`` stands between the camera and one at ``b`` (seen from above)."""
-    da, db = a[0] - camera_x, b[0] - camera_x
-    if da >= db:
-        return False
-    bearing = abs(np.arctan2(a[1], da) - np.arctan2(b[1], db))
-    return bool(bearing < width / max(da, 0.1))
-
-
-def _placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Array, hi: Array, gap: float,
-                    camera_x: float) -> Array:
-    """A destination at least ``gap`` from every object that none of them hides from the camera.
-
-    A recording whose target cannot be seen tests nothing (the paper left such
-    recordings out); without a spot that satisfies both, the visible spot
-    farthest from the others.
-    """
-    spots = rng.uniform(lo, hi, size=(2000, 3))
-    clear = np.array([min((np.linalg.norm(p[:2] - o.position[:2]) for o in objects), default=np.inf) for p in spots])
-    visible = np.array([not any(_in_front(o.position, p, camera_x) for o in objects) for p in spots])
-    ok = np.flatnonzero(visible & (clear >= gap))
-    if len(ok):
-        result: Array = spots[ok[0]]
-        return result
-    pool = np.flatnonzero(visible) if visible.any() else np.arange(len(spots))
-    best: Array = spots[pool[int(np.argmax(clear[pool]))]]
-    return best
-
-
-def _pick_place_scene(rng: np.random.Generator, spatial: bool, kinds: dict[str, Any],
-                      camera_x: float = 0.0) -> tuple[list[SceneObject], SceneObject]:
-    klass = str(rng.choice(list(kinds)))
-    shape, size, colours, _ = kinds[klass]
-    colour = str(rng.choice(colours))
-    lo, hi = np.array([0.80, -0.30, TABLE_Z]), np.array([1.10, 0.30, TABLE_Z])
-    base = _place_free(rng, [], lo, hi, 0.0)
-    if shape == "sphere":
-        base = base + np.array([0, 0, size[0]])
-    target = SceneObject(1, klass, colour, shape, size, base)
-    objects = [target]
-    if spatial:
-        # The same class in another colour, close to the target: the spatial noise that fools a detector.
-        others = [c for c in colours if c != colour] or [c for c in COLOURS_BGR if c != colour]
-        taken = [target.position]
-        if kinds is PHOTO_KINDS:  # one of each photographed class: they differ by name, not colour
-            for ident, k2 in enumerate([k for k in PHOTO_KINDS if k != klass], start=2):
-                s2, z2, c2, _ = PHOTO_KINDS[k2]
-                p = _place_free(rng, taken, np.array([0.72, -0.35, TABLE_Z]), np.array([1.1, 0.35, TABLE_Z]), 0.2,
-                                hides=target.position, camera_x=camera_x)
-                taken.append(p)
-                objects.append(SceneObject(ident, k2, c2[0], s2, z2, p + (np.array([0, 0, z2[0]]) if s2 == "sphere" else 0)))
-            return objects, target
-        near_lo = np.array([max(0.72, base[0] - 0.3), base[1] - 0.3, TABLE_Z])
-        near_hi = np.array([min(1.18, base[0] + 0.3), base[1] + 0.3, TABLE_Z])
-        p = _place_free(rng, taken, near_lo, near_hi, 0.16, hides=target.position, camera_x=camera_x)
-        # Only a target whose colour can be said has a twin of its class: the instruction must single it out.
-        nameable = colour in COLOURS_BGR
-        twin = klass if nameable else str(rng.choice([k for k in kinds if k != klass]))
-        t_shape, t_size, t_colours, _ = kinds[twin]
-        objects.append(SceneObject(2, twin, str(rng.choice(others if nameable else t_colours)), t_shape, t_size,
-                                   p + (np.array([0, 0, t_size[0]]) if t_shape == "sphere" else 0)))
-        taken.append(p)
-        for ident in range(3, 3 + int(rng.integers(2, 4))):
-            k2 = str(rng.choice([k for k in kinds if nameable or k != klass]))
-            s2, z2, c2, _ = kinds[k2]
-            # Never the target's twin: the instruction must single the target out.
-            c2 = tuple(c for c in c2 if (k2, c) != (klass, colour)) or tuple(c for c in COLOURS_BGR if c != colour)
-            p = _place_free(rng, taken, np.array([0.72, -0.5, TABLE_Z]), np.array([1.18, 0.5, TABLE_Z]), 0.16,
-                            hides=target.position, camera_x=camera_x)
-            taken.append(p)
-            objects.append(SceneObject(ident, k2, str(rng.choice(c2)), s2, z2,
-                                       p + (np.array([0, 0, z2[0]]) if s2 == "sphere" else 0)))
-    return objects, target
-
-
-def _instruction(rng: np.random.Generator, target: SceneObject, kinds: dict[str, Any]) -> list[str]:
-    name = str(rng.choice(kinds[target.class_id][3]))
-    colour = "" if target.colour not in COLOURS_BGR else f"{target.colour} "
-    first = str(rng.choice(["Pick up the {}.", "Now pick up the {}", "Grab the {}", "Okay, so I take the {}"]))
-    second = str(rng.choice(["And place it over there.", "and put it on the other side.", "Then put it down here."]))
-    return [first.format(colour + name), second]
-
-
 def build(scenario: str, condition: str, seed: int, photos: bool = False, duration: float = 0.0,
           skeleton_hz: float = 0.0) -> Demo:
     """The scripted demonstration for one scenario, condition and seed.
@@ -349,11 +114,11 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
     temporal = condition in ("temporal", "both")
     hand = str(rng.choice(["left", "right"]))
     if scenario == "pick-place":
-        objects, target = _pick_place_scene(rng, spatial, kinds, camera_x)
+        objects, target = pick_place_scene(rng, spatial, kinds, camera_x)
         appliance = None
         person = np.array([1.55, float(np.clip(target.position[1], -0.25, 0.25)) - (0.18 if hand == "right" else -0.18), 0.0])
         contact = target.centre
-        instruction = _instruction(rng, target, kinds)
+        instruction = spoken_instruction(rng, target, kinds)
     elif photos:
         # The drawn fridge beside the table, its front to the camera, the demonstrator standing at its handle
         # side facing the camera, clear of the door's sweep, arm outstretched; the door swings toward them.
@@ -367,7 +132,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         target = None
         objects = []
         if spatial:
-            objects, _ = _pick_place_scene(rng, True, kinds)
+            objects, _ = pick_place_scene(rng, True, kinds)
         handle = appliance.handle(0.0)
         person = handle * np.array([1, 1, 0]) + (np.array([-0.14, 0.72, 0]) if hand == "left" else np.array([-0.1, 0.57, 0]))
         contact = handle
@@ -380,7 +145,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         target = None
         objects = []
         if spatial:
-            objects, _ = _pick_place_scene(rng, True, kinds)
+            objects, _ = pick_place_scene(rng, True, kinds)
             objects = [o for o in objects if o.position[1] > -0.1]
         handle = appliance.handle(0.0)
         person = np.array([1.6, handle[1] + (0.45 if hand == "left" else 0.2), 0.0])
@@ -455,7 +220,7 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     carry = Track()
     if target is not None:
         start = target.centre
-        dest = _placed_visibly(rng, objects, np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]), 0.32, camera_x)
+        dest = placed_visibly(rng, objects, np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]), 0.32, camera_x)
         dest_centre = dest + target.centre - np.array([target.position[0], target.position[1], TABLE_Z])
         carry.key(t, start)
         lift = float(rng.uniform(0.12, 0.2))
@@ -525,43 +290,3 @@ def _contact_span(d: Demo, reach_from: float, rest_t: float) -> tuple[float, flo
     return float(grasp), float(release)
 
 
-def body_joints(person: Array, tips: dict[str, Array]) -> Array:
-    """32 Kinect joints (world) of a person standing at ``person`` facing -x."""
-    fwd, left, up = np.array([-1.0, 0, 0]), np.array([0, -1.0, 0]), np.array([0, 0, 1.0])
-    base = person + np.array([-0.08, 0, 0])  # a slight lean over the table
-    j = np.zeros((32, 3))
-
-    def at(f: float, side: float, u: float) -> Array:
-        result: Array = base + f * fwd + side * left + u * up
-        return result
-
-    j[0], j[1], j[2], j[3] = at(0.08, 0, 0.95), at(0.1, 0, 1.12), at(0.12, 0, 1.30), at(0.13, 0, 1.47)
-    j[26], j[27] = at(0.15, 0, 1.60), at(0.25, 0, 1.60)
-    j[28], j[29], j[30], j[31] = at(0.23, 0.03, 1.64), at(0.16, 0.07, 1.61), at(0.23, -0.03, 1.64), at(0.16, -0.07, 1.61)
-    for side, sign, (clav, sh, el, wr, hd, tip, th, hip, kn, an, ft) in (
-        ("left", 1.0, (4, 5, 6, 7, 8, 9, 10, 18, 19, 20, 21)),
-        ("right", -1.0, (11, 12, 13, 14, 15, 16, 17, 22, 23, 24, 25)),
-    ):
-        j[clav] = at(0.12, sign * 0.04, 1.43)
-        j[sh] = at(0.12, sign * 0.19, 1.40)
-        j[hip], j[kn] = at(0.08, sign * 0.1, 0.92), at(0.05, sign * 0.1, 0.5)
-        j[an], j[ft] = at(0.0, sign * 0.1, 0.08), at(0.12, sign * 0.1, 0.02)
-        tip_p = tips[side]
-        to_tip = tip_p - j[sh]
-        dist = np.linalg.norm(to_tip)
-        direction = to_tip / max(dist, 1e-6)
-        j[tip] = tip_p
-        j[hd] = tip_p - direction * 0.08
-        j[wr] = j[hd] - direction * 0.07
-        reach = np.linalg.norm(j[wr] - j[sh])
-        upper, fore = 0.29, 0.26
-        a = float(np.clip((upper ** 2 - fore ** 2 + reach ** 2) / (2 * max(float(reach), 1e-6)), 0, upper))
-        bend = np.sqrt(max(upper ** 2 - a ** 2, 0.0))
-        outward = sign * left - direction * float(np.dot(sign * left, direction))
-        outward = outward / max(np.linalg.norm(outward), 1e-6)
-        down = -up - direction * float(np.dot(-up, direction))
-        down = down / max(np.linalg.norm(down), 1e-6)
-        elbow_dir = outward * 0.5 + down * 0.87
-        j[el] = j[sh] + (j[wr] - j[sh]) / max(reach, 1e-6) * a + elbow_dir / np.linalg.norm(elbow_dir) * bend
-        j[th] = j[hd] + sign * left * 0.03 + up * 0.01
-    return j

@@ -10,6 +10,7 @@ from mcap.stream_reader import StreamReader
 
 from foa_cli.errors import RecordingError, TruncatedRecordingError
 from foa_cli.recording import mcapio
+from foa_cli.recording.ros2 import Ros2Decoder
 from tests.conftest import CONFORMANCE, ROSBAG2, SAMPLES, needs_shared
 
 CONFORMANCE_FILES = sorted(CONFORMANCE.rglob("*.mcap"))
@@ -96,7 +97,7 @@ def test_bit_flip_in_a_chunk_is_a_clear_error(tmp_path: Path) -> None:
 @needs_shared
 def test_decoder_counts_what_it_cannot_decode() -> None:
     bag = ROSBAG2 / "rosbag2_cpp/test/rosbag2_cpp/bags/topics_and_services.mcap"
-    decoder = mcapio.Ros2Decoder()
+    decoder = Ros2Decoder()
     decoded = [decoder.decode(m) for m in mcapio.iter_messages(bag, None)]
     assert any(m is not None for m in decoded)
     assert sum(decoder.failures.values()) == sum(m is None for m in decoded)

@@ -1,0 +1,200 @@
+"""foa parse, select, detect, encode, run and batch: the stages, one by one or all."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from enum import Enum
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Optional
+
+import typer
+from rich.table import Table
+
+from foa_cli.cli.app import DETECTOR_OPT, FORCE_OPT, OUT_OPT, RECORDING_ARG, _state, app, cfg, err, out
+from foa_cli.errors import UsageError
+from foa_cli.stages.detect import stage as detect_stage
+from foa_cli.stages.encode import stage as encode_stage
+from foa_cli.stages.parse import stage as parse_stage
+from foa_cli.stages.select import stage as select_stage
+
+if TYPE_CHECKING:
+    from rich.progress import Progress
+
+    from foa_cli.stages.parse.parser import LanguageParser
+
+
+class ParserName(str, Enum):
+    auto = "auto"
+    stanza = "stanza"
+    spacy = "spacy"
+
+
+def language_parser(name: Optional[ParserName]) -> LanguageParser:
+    from foa_cli.stages.parse.backends import load_backend
+    from foa_cli.stages.parse.parser import LanguageParser
+
+    resolved = cfg()
+    return LanguageParser(load_backend(name.value if name else resolved.parse.backend), resolved.parse)
+
+
+@app.command("parse")
+def parse_cmd(
+    recording: Optional[Path] = typer.Argument(None, help="A recording whose transcript to parse."),
+    output: Path = typer.Option(Path("out"), "-o", "--out", help="Artifacts go to OUT/NAME/parse.json."),
+    text: Optional[str] = typer.Option(None, "--text", help="The instruction (overrides the transcript)."),
+    from_file: Optional[Path] = typer.Option(None, "--from-file", help="One instruction a line; prints JSON Lines."),
+    parser: Optional[ParserName] = typer.Option(None, "--parser", help="auto (default: parse.backend), stanza or spacy."),
+) -> None:
+    """Task-candidate, target-name and attribute FoA of the instruction (paper III-B-1)."""
+
+
+    if from_file is not None:
+        if recording is not None or text is not None:
+            raise UsageError("foa parse: --from-file takes neither a recording nor --text")
+        lp = language_parser(parser)
+        for line in parse_stage.parse_lines(lp, cfg(), from_file):
+            sys.stdout.write(line + "\n")
+        return
+    if recording is None:
+        if text is None:
+            raise UsageError("foa parse: give a recording, --text \"...\", or --from-file FILE")
+        sys.stdout.write(json.dumps(parse_stage.parse_text(language_parser(parser), cfg(), text), indent=2) + "\n")
+        return
+    resolved = cfg()
+    path, doc, _ = parse_stage.parse_recording(lambda: language_parser(parser), _backend_name(parser), resolved,
+                                          recording, output, text, force=True)
+    target = doc["target"]
+    what = f"target {target['name']} {target['attributes'] or ''}".rstrip() if target else "no target"
+    out.print(f"wrote {path}: verbs {doc['verbs']}, {what}", highlight=False)
+
+
+def _backend_name(name: Optional[ParserName]) -> str:
+    from foa_cli.stages.parse.backends import resolve_backend
+
+    return resolve_backend(name.value if name else cfg().parse.backend)
+
+
+class DetectorName(str, Enum):
+    auto = "auto"
+    recorded = "recorded"
+    ssd_coco = "ssd-coco"
+    onnx = "onnx"
+
+
+def _frames_progress(recording: Path) -> tuple[Progress, Callable[[int], None]]:
+    """A rich progress bar over the recording's colour frames, and its update callback."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from foa_cli.recording.reader import Recording
+
+    rec = Recording(recording, cfg().recording)
+    topic = rec.roles["colour"].topic
+    total = sum(ch.count for s in rec.scans for ch in s.channels.values() if ch.topic == topic) or None
+    progress = Progress(TextColumn("detecting objects"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                        console=err, transient=True, disable=not err.is_terminal)
+    task = progress.add_task("frames", total=total)
+    return progress, lambda n: progress.update(task, completed=n)
+
+
+@app.command("select")
+def select_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, detector: Optional[DetectorName] = DETECTOR_OPT,
+               force: bool = FORCE_OPT) -> None:
+    """The object selector: the target's locations (paper III-B-2) into select.npz and select.json."""
+    progress, update = _frames_progress(recording)
+    with progress:
+        doc = select_stage.select_recording(cfg(), recording, output, detector.value if detector else None, force, update)
+    out.print(f"select: {doc['attribute_foa']} of {doc['detections']} detections are the target "
+              f"({doc['target_class']} {doc['target']['attributes'] or ''}) in {len(doc['voxels'])} voxels, "
+              f"detector {doc['detector']}", highlight=False)
+
+
+@app.command("detect")
+def detect_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, force: bool = FORCE_OPT) -> None:
+    """The grasp-release detector (paper III-B-3) into detect.json."""
+    doc = detect_stage.detect_recording(cfg(), recording, output, force)
+    out.print(_events_line(doc), highlight=False)
+
+
+def _events_line(doc: dict[str, Any]) -> str:
+    g, r = doc["grasp"], doc["release"]
+    return (f"detect: grasp t={g['t']:.2f} s with the {g['hand']} hand at {g['position']}, "
+            f"release t={r['t']:.2f} s at {r['position']} ({len(doc['candidates'])} candidates)")
+
+
+@app.command("encode")
+def encode_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, force: bool = FORCE_OPT) -> None:
+    """The task-model encoder (paper III-C) into task_model.yaml."""
+    doc = encode_stage.encode_recording(cfg(), recording, output, force)
+    out.print(f"encode: {', '.join(t['type'] for t in doc['tasks'])} -> {output / doc['recording'] / 'task_model.yaml'}",
+              highlight=False)
+
+
+@app.command("run")
+def run_cmd(
+    recording: Path = RECORDING_ARG, output: Path = OUT_OPT,
+    text: Optional[str] = typer.Option(None, "--text", help="The instruction, when the recording has no transcript."),
+    detector: Optional[DetectorName] = DETECTOR_OPT,
+    parser: Optional[ParserName] = typer.Option(None, "--parser", help="auto (default: parse.backend), stanza or spacy."),
+    force: bool = FORCE_OPT,
+) -> None:
+    """parse -> select -> detect -> encode into OUT/NAME/, skipping stages whose inputs did not change."""
+    resolved = cfg()
+    _, parsed, fresh = parse_stage.parse_recording(lambda: language_parser(parser), _backend_name(parser), resolved,
+                                              recording, output, text, force)
+    progress, update = _frames_progress(recording)
+    with progress:
+        sel = select_stage.select_recording(resolved, recording, output, detector.value if detector else None, force, update)
+    det = detect_stage.detect_recording(resolved, recording, output, force)
+    model = encode_stage.encode_recording(resolved, recording, output, force)
+    target = parsed["target"]
+    out.print(f"parse: {parsed['verbs']} target {target['name']} {target['attributes'] or ''}{'' if fresh else ' (cached)'}",
+              highlight=False)
+    out.print(f"select: {sel['attribute_foa']} target detections of {sel['detections']} in {len(sel['voxels'])} voxels "
+              f"({sel['detector']})", highlight=False)
+    out.print(_events_line(det), highlight=False)
+    out.print(f"wrote {output / model['recording'] / 'task_model.yaml'}: {', '.join(t['type'] for t in model['tasks'])}",
+              highlight=False)
+
+
+@app.command("batch")
+def batch_cmd(
+    data: Path = typer.Argument(..., help="A folder: every .mcap file and rosbag2 folder under it is run."),
+    output: Path = OUT_OPT,
+    jobs: int = typer.Option(1, "--jobs", "-j", min=1, help="Recordings run in parallel."),
+    detector: Optional[DetectorName] = DETECTOR_OPT,
+    force: bool = FORCE_OPT,
+) -> None:
+    """foa run on every recording under DATA, in parallel; a failure does not stop the rest."""
+    import subprocess
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    from foa_cli.recording.files import find_recordings
+
+    recordings = find_recordings(data)
+    if not recordings:
+        raise UsageError(f"{data}: no .mcap file or rosbag2 folder under it")
+    extra = (["--detector", detector.value] if detector else []) + (["--force"] if force else [])
+    opts = ([f"--config={_state['config']}"] if _state["config"] else []) + [f"--set={s}" for s in _state["set"]]
+
+    def one(rec: Path) -> tuple[Path, int, str, float]:
+        t0 = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "foa_cli", *opts, "run", str(rec), "-o", str(output), *extra],
+                              capture_output=True, text=True)
+        lines = (proc.stderr or proc.stdout).strip().splitlines()
+        return rec, proc.returncode, lines[-1] if lines else "", time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        results = list(pool.map(one, recordings))
+    failed = [r for r in results if r[1] != 0]
+    table = Table(title=f"foa batch: {len(results) - len(failed)} of {len(results)} ok in {time.perf_counter() - t0:.1f} s (jobs {jobs})")
+    for col in ("recording", "exit", "s", "result"):
+        table.add_column(col)
+    for rec, code, line, secs in results:
+        table.add_row(str(rec), str(code), f"{secs:.1f}", "ok" if code == 0 else line)
+    out.print(table)
+    if failed:
+        raise typer.Exit(1)
