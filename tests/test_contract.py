@@ -175,3 +175,23 @@ def test_the_fingerprint_changes_when_the_recording_is_edited(tmp_path: Path) ->
 def test_usage_errors_exit_2_with_the_usage_line(args: list[str], capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     code, _, err = run(capsys, monkeypatch, *args)
     assert code == 2 and "Usage: foa" in err and "internal error" not in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in GOLDEN.iterdir() if p.is_dir()))
+def test_the_typed_results_read_back_their_documents(name: str) -> None:
+    """What a cached stage hands on is what it wrote: each artifact read into its type gives the same document."""
+    import yaml
+
+    from foa_cli.stages.detect.stage import Detected
+    from foa_cli.stages.encode.model import TaskModel
+    from foa_cli.stages.parse.stage import Parsed
+    from foa_cli.stages.select.stage import Selected
+
+    folder = GOLDEN / name
+    parse_doc = json.loads((folder / "parse.json").read_text())
+    assert Parsed.from_doc(parse_doc).to_doc() == parse_doc
+    for f, kind in (("select.json", Selected), ("detect.json", Detected)):
+        doc = json.loads((folder / f).read_text())
+        assert {"schema": doc["schema"], **kind.from_doc(doc).to_doc()} == doc, f
+    model = yaml.safe_load((folder / "task_model.yaml").read_text())
+    assert TaskModel.from_doc(model).to_doc(model["schema"]) == model

@@ -7,7 +7,7 @@ import sys
 from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Optional
 
 import typer
 from rich.table import Table
@@ -63,11 +63,11 @@ def parse_cmd(
         sys.stdout.write(json.dumps(parse_stage.parse_text(language_parser(parser), cfg(), text), indent=2) + "\n")
         return
     resolved = cfg()
-    path, doc, _ = parse_stage.parse_recording(lambda: language_parser(parser), _backend_name(parser), resolved,
-                                          recording, output, text, force=True)
-    target = doc["target"]
-    what = f"target {target['name']} {target['attributes'] or ''}".rstrip() if target else "no target"
-    out.print(f"wrote {path}: verbs {doc['verbs']}, {what}", highlight=False)
+    path, parsed, _ = parse_stage.parse_recording(lambda: language_parser(parser), _backend_name(parser), resolved,
+                                                  recording, output, text, force=True)
+    target = parsed.target
+    what = f"target {target.name} {target.attributes or ''}".rstrip() if target else "no target"
+    out.print(f"wrote {path}: verbs {parsed.result.verbs}, {what}", highlight=False)
 
 
 def _backend_name(name: Optional[ParserName]) -> str:
@@ -104,30 +104,30 @@ def select_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, detector
     """The object selector: the target's locations (paper III-B-2) into select.npz and select.json."""
     progress, update = _frames_progress(recording)
     with progress:
-        doc = select_stage.select_recording(cfg(), recording, output, detector.value if detector else None, force, update)
-    out.print(f"select: {doc['attribute_foa']} of {doc['detections']} detections are the target "
-              f"({doc['target_class']} {doc['target']['attributes'] or ''}) in {len(doc['voxels'])} voxels, "
-              f"detector {doc['detector']}", highlight=False)
+        sel = select_stage.select_recording(cfg(), recording, output, detector.value if detector else None, force, update)
+    out.print(f"select: {sel.attribute_foa} of {sel.detections} detections are the target "
+              f"({sel.target_class} {sel.target.attributes or ''}) in {len(sel.voxels)} voxels, "
+              f"detector {sel.detector}", highlight=False)
 
 
 @app.command("detect")
 def detect_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, force: bool = FORCE_OPT) -> None:
     """The grasp-release detector (paper III-B-3) into detect.json."""
-    doc = detect_stage.detect_recording(cfg(), recording, output, force)
-    out.print(_events_line(doc), highlight=False)
+    out.print(_events_line(detect_stage.detect_recording(cfg(), recording, output, force)), highlight=False)
 
 
-def _events_line(doc: dict[str, Any]) -> str:
-    g, r = doc["grasp"], doc["release"]
-    return (f"detect: grasp t={g['t']:.2f} s with the {g['hand']} hand at {g['position']}, "
-            f"release t={r['t']:.2f} s at {r['position']} ({len(doc['candidates'])} candidates)")
+def _events_line(det: detect_stage.Detected) -> str:
+    g, r = det.grasp, det.release
+    assert g is not None and r is not None  # detect_recording raises without both
+    return (f"detect: grasp t={g.t:.2f} s with the {g.hand} hand at {list(g.position)}, "
+            f"release t={r.t:.2f} s at {list(r.position)} ({len(det.candidates)} candidates)")
 
 
 @app.command("encode")
 def encode_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, force: bool = FORCE_OPT) -> None:
     """The task-model encoder (paper III-C) into task_model.yaml."""
-    doc = encode_stage.encode_recording(cfg(), recording, output, force)
-    out.print(f"encode: {', '.join(t['type'] for t in doc['tasks'])} -> {output / doc['recording'] / 'task_model.yaml'}",
+    model = encode_stage.encode_recording(cfg(), recording, output, force)
+    out.print(f"encode: {', '.join(t.type for t in model.tasks)} -> {output / model.recording / 'task_model.yaml'}",
               highlight=False)
 
 
@@ -148,13 +148,12 @@ def run_cmd(
         sel = select_stage.select_recording(resolved, recording, output, detector.value if detector else None, force, update)
     det = detect_stage.detect_recording(resolved, recording, output, force)
     model = encode_stage.encode_recording(resolved, recording, output, force)
-    target = parsed["target"]
-    out.print(f"parse: {parsed['verbs']} target {target['name']} {target['attributes'] or ''}{'' if fresh else ' (cached)'}",
+    out.print(f"parse: {parsed.result.verbs} target {sel.target.name} {sel.target.attributes or ''}{'' if fresh else ' (cached)'}",
               highlight=False)
-    out.print(f"select: {sel['attribute_foa']} target detections of {sel['detections']} in {len(sel['voxels'])} voxels "
-              f"({sel['detector']})", highlight=False)
+    out.print(f"select: {sel.attribute_foa} target detections of {sel.detections} in {len(sel.voxels)} voxels "
+              f"({sel.detector})", highlight=False)
     out.print(_events_line(det), highlight=False)
-    out.print(f"wrote {output / model['recording'] / 'task_model.yaml'}: {', '.join(t['type'] for t in model['tasks'])}",
+    out.print(f"wrote {output / model.recording / 'task_model.yaml'}: {', '.join(t.type for t in model.tasks)}",
               highlight=False)
 
 

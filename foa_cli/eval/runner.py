@@ -44,7 +44,8 @@ def _one(args: tuple[Config, Path, Path]) -> tuple[list[Outcome], Optional[dict[
         parse_recording(lambda: _parser(cfg), resolve_backend(cfg.parse.backend), cfg, rec_path, out, None)
         select_recording(cfg, rec_path, out)
         det = detect_recording(cfg, rec_path, out)
-        results.append(outcome(name, truth, "verbal-foa", det["grasp"], det["release"]))
+        results.append(outcome(name, truth, "verbal-foa", det.grasp.to_doc() if det.grasp else None,
+                               det.release.to_doc() if det.release else None))
     except FoaError as err:
         results.append(outcome(name, truth, "verbal-foa", None, None, str(err)))
     try:

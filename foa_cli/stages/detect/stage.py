@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
 
@@ -14,58 +15,156 @@ from foa_cli.errors import ArtifactError, DetectionError
 from foa_cli.recording.reader import Recording
 from foa_cli.stages.detect.events import DEFINITION, Candidate, candidates, choose
 from foa_cli.stages.detect.locations import Locations, locations
+from foa_cli.stages.parse.parser import Target
+from foa_cli.stages.select.stage import read_selected
 
 
-def _event(rec: Recording, c: Optional[Candidate]) -> Optional[dict[str, Any]]:
-    if c is None:
-        return None
-    stamp = c.event_ns
-    return {"stamp_ns": stamp, "t": pipeline.stamp_t(rec, stamp), "hand": c.hand, "voxel": list(c.voxel),
-            "position": [round(x, 4) for x in c.position], "closest_ns": c.stamp_ns,
-            "contact": [c.contact_start_ns, c.contact_end_ns], "rule": c.rule,
-            "window": [pipeline.stamp_t(rec, c.window_ns[0]), pipeline.stamp_t(rec, c.window_ns[1])]}
+def _xyz(v: Any) -> tuple[float, float, float]:
+    return float(v[0]), float(v[1]), float(v[2])
 
 
-def _candidate_doc(rec: Recording, c: Candidate, klass: str) -> dict[str, Any]:
-    return {"t": pipeline.stamp_t(rec, c.stamp_ns), "stamp_ns": c.stamp_ns, "voxel": list(c.voxel), "hand": c.hand,
-            "distance": round(c.distance_m, 4), "p_before": round(c.p_before, 4), "p_after": round(c.p_after, 4),
-            "kind": c.kind, "class": klass, "detections": c.detections,
-            "contact": [pipeline.stamp_t(rec, c.contact_start_ns), pipeline.stamp_t(rec, c.contact_end_ns)]}
+def _ijk(v: Any) -> tuple[int, int, int]:
+    return int(v[0]), int(v[1]), int(v[2])
+
+
+@dataclass(frozen=True)
+class Event:
+    """The grasp or the release as detect.json gives it: when (stamp, and seconds from the recording's start),
+    which hand, where (its voxel, and the target's position there, env frame, m), and how it was timed."""
+
+    stamp_ns: int
+    t: float
+    hand: str
+    voxel: tuple[int, int, int]
+    position: tuple[float, float, float]
+    closest_ns: int  # Eq. 1's T_i
+    contact: tuple[int, int]  # the hand's dwell (ns)
+    rule: str  # how the moment was timed (detect.contact)
+    window: tuple[float, float]  # s: the span the moment lies in
+
+    def to_doc(self) -> dict[str, Any]:
+        return {"stamp_ns": self.stamp_ns, "t": self.t, "hand": self.hand, "voxel": list(self.voxel),
+                "position": list(self.position), "closest_ns": self.closest_ns, "contact": list(self.contact),
+                "rule": self.rule, "window": list(self.window)}
+
+    @classmethod
+    def from_doc(cls, d: dict[str, Any]) -> Event:
+        return cls(int(d["stamp_ns"]), float(d["t"]), str(d["hand"]), _ijk(d["voxel"]), _xyz(d["position"]), int(d["closest_ns"]),
+                   (int(d["contact"][0]), int(d["contact"][1])), str(d["rule"]), (float(d["window"][0]), float(d["window"][1])))
+
+    @classmethod
+    def of(cls, rec: Recording, c: Candidate) -> Event:
+        stamp = c.event_ns
+        return cls(stamp, pipeline.stamp_t(rec, stamp), c.hand, c.voxel, (round(c.position[0], 4), round(c.position[1], 4),
+                   round(c.position[2], 4)), c.stamp_ns, (c.contact_start_ns, c.contact_end_ns), c.rule,
+                   (pipeline.stamp_t(rec, c.window_ns[0]), pipeline.stamp_t(rec, c.window_ns[1])))
+
+
+@dataclass(frozen=True)
+class CandidateRow:
+    """One grasp-release candidate (Eq. 1's T_i) as detect.json lists it; times in seconds from the start."""
+
+    t: float
+    stamp_ns: int
+    voxel: tuple[int, int, int]
+    hand: str
+    distance: float  # m
+    p_before: float
+    p_after: float
+    kind: str  # grasp | release | unrelated
+    klass: str  # the target's detector class ("class" in the document)
+    detections: int
+    contact: tuple[float, float]
+
+    def to_doc(self) -> dict[str, Any]:
+        return {"t": self.t, "stamp_ns": self.stamp_ns, "voxel": list(self.voxel), "hand": self.hand, "distance": self.distance,
+                "p_before": self.p_before, "p_after": self.p_after, "kind": self.kind, "class": self.klass,
+                "detections": self.detections, "contact": list(self.contact)}
+
+    @classmethod
+    def from_doc(cls, d: dict[str, Any]) -> CandidateRow:
+        return cls(float(d["t"]), int(d["stamp_ns"]), _ijk(d["voxel"]), str(d["hand"]), float(d["distance"]), float(d["p_before"]),
+                   float(d["p_after"]), str(d["kind"]), str(d["class"]), int(d["detections"]),
+                   (float(d["contact"][0]), float(d["contact"][1])))
+
+    @classmethod
+    def of(cls, rec: Recording, c: Candidate, klass: str) -> CandidateRow:
+        return cls(pipeline.stamp_t(rec, c.stamp_ns), c.stamp_ns, c.voxel, c.hand, round(c.distance_m, 4), round(c.p_before, 4),
+                   round(c.p_after, 4), c.kind, klass, c.detections,
+                   (pipeline.stamp_t(rec, c.contact_start_ns), pipeline.stamp_t(rec, c.contact_end_ns)))
+
+
+@dataclass(frozen=True)
+class Detected:
+    """detect.json: the grasp-release FoA's result (paper III-B-3)."""
+
+    inputs_sha256: str
+    recording: str
+    frame: str
+    target: Target
+    definition: str
+    contact_rule: str
+    grasp: Optional[Event]
+    release: Optional[Event]
+    candidates: tuple[CandidateRow, ...]
+    closest_m: Optional[float]  # the nearest any hand tip came to the target
+    foa_version: str = __version__
+
+    def to_doc(self) -> dict[str, Any]:
+        return {"foa_version": self.foa_version, "inputs_sha256": self.inputs_sha256, "recording": self.recording,
+                "frame": self.frame, "target": self.target.to_dict(), "definition": self.definition,
+                "contact_rule": self.contact_rule, "grasp": self.grasp.to_doc() if self.grasp else None,
+                "release": self.release.to_doc() if self.release else None,
+                "candidates": [c.to_doc() for c in self.candidates], "closest_m": self.closest_m}
+
+    @classmethod
+    def from_doc(cls, d: dict[str, Any]) -> Detected:
+        return cls(str(d["inputs_sha256"]), str(d["recording"]), str(d["frame"]), Target.from_dict(d["target"]),
+                   str(d["definition"]), str(d["contact_rule"]), Event.from_doc(d["grasp"]) if d["grasp"] else None,
+                   Event.from_doc(d["release"]) if d["release"] else None,
+                   tuple(CandidateRow.from_doc(c) for c in d["candidates"]), d.get("closest_m"), str(d.get("foa_version", "")))
+
+
+def read_detected(folder: Path) -> Detected:
+    """FOLDER/detect.json, checked against its schema."""
+    path = folder / artifacts.DETECT_JSON
+    try:
+        return Detected.from_doc(artifacts.read_json(path, artifacts.DETECT_SCHEMA))
+    except (KeyError, TypeError, ValueError, IndexError) as err:
+        raise ArtifactError(f"{path}: a field is missing or malformed ({err}); rerun foa detect --force") from err
 
 
 _DETECT_DEPS = (artifacts.SELECT_JSON, artifacts.SELECT_NPZ)
 
 
-def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = False) -> dict[str, Any]:
+def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = False) -> Detected:
     """detect.json: the grasp-release FoA (paper III-B-3). Raises DetectionError without both."""
     rec = pipeline.shared_recording(recording, cfg)
     folder = artifacts.stage_dir(out, rec.name)
-    sel_doc = artifacts.read_json(folder / artifacts.SELECT_JSON, artifacts.SELECT_SCHEMA)
-    key = artifacts.digest("detect", sel_doc.get("inputs_sha256"), dataclasses.asdict(cfg.detect),
+    selected = read_selected(folder)
+    key = artifacts.digest("detect", selected.inputs_sha256, dataclasses.asdict(cfg.detect),
                            rec.fingerprint(), dataclasses.asdict(cfg.recording))
     path = folder / artifacts.DETECT_JSON
     if pipeline.fresh(folder, "detect", key, force, _DETECT_DEPS):
-        doc = artifacts.read_json(path, artifacts.DETECT_SCHEMA)
+        detected = read_detected(folder)
     else:
         arrays = artifacts.read_npz(folder / artifacts.SELECT_NPZ, artifacts.SELECT_SCHEMA)
-        if artifacts.npz_meta(arrays).get("inputs_sha256") != sel_doc.get("inputs_sha256"):
+        if artifacts.npz_meta(arrays).get("inputs_sha256") != selected.inputs_sha256:
             raise ArtifactError(f"{folder / artifacts.SELECT_NPZ}: not written with {artifacts.SELECT_JSON} beside it "
                                 "(another run); rerun foa select --force")
         skeleton = rec.skeleton()
         tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
         loc = locations(arrays, arrays["target_mask"], cfg.select.measure.voxel_size_m, cfg.detect)
         result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect), cfg.detect)
-        klass = sel_doc["target_class"]
-        doc = {"foa_version": __version__, "inputs_sha256": key, "recording": rec.name, "frame": rec.env_frame,
-               "target": sel_doc["target"], "definition": DEFINITION, "contact_rule": cfg.detect.contact,
-               "grasp": _event(rec, result.grasp), "release": _event(rec, result.release),
-               "candidates": [_candidate_doc(rec, c, klass) for c in sorted(result.candidates, key=lambda c: (c.stamp_ns, c.hand, c.voxel))],
-               "closest_m": _closest(loc, tips)}
-        artifacts.write_json(path, artifacts.DETECT_SCHEMA, doc)
+        rows = tuple(CandidateRow.of(rec, c, selected.target_class)
+                     for c in sorted(result.candidates, key=lambda c: (c.stamp_ns, c.hand, c.voxel)))
+        detected = Detected(key, rec.name, rec.env_frame, selected.target, DEFINITION, cfg.detect.contact,
+                            Event.of(rec, result.grasp) if result.grasp else None,
+                            Event.of(rec, result.release) if result.release else None, rows, _closest(loc, tips))
+        artifacts.write_json(path, artifacts.DETECT_SCHEMA, detected.to_doc())
         pipeline.record(folder, "detect", key, (artifacts.DETECT_JSON,), _DETECT_DEPS, config_sha256=cfg.digest("recording", "detect"))
-        doc = {"schema": artifacts.DETECT_SCHEMA, **doc}
-    require_events(recording, doc, cfg)
-    return doc
+    require_events(recording, detected, cfg)
+    return detected
 
 
 def _closest(loc: Locations, tips: dict[str, Any]) -> Optional[float]:
@@ -81,12 +180,13 @@ def _closest(loc: Locations, tips: dict[str, Any]) -> Optional[float]:
     return round(best, 4) if np.isfinite(best) else None
 
 
-def require_events(recording: Path, doc: dict[str, Any], cfg: Config) -> None:
-    if doc["grasp"] and doc["release"]:
-        return
-    if not doc["candidates"]:
+def require_events(recording: Path, detected: Detected, cfg: Config) -> tuple[Event, Event]:
+    """The grasp and the release; DetectionError, saying why, without both."""
+    if detected.grasp and detected.release:
+        return detected.grasp, detected.release
+    if not detected.candidates:
         raise DetectionError(f"{recording}: no hand comes within {cfg.detect.max_hand_distance_m} m of the target "
-                             f"(closest: {doc.get('closest_m')} m); check the skeleton and the target")
-    missing = " and ".join(k for k in ("grasp", "release") if not doc[k])
-    raise DetectionError(f"{recording}: no {missing} found among {len(doc['candidates'])} candidates "
+                             f"(closest: {detected.closest_m} m); check the skeleton and the target")
+    missing = " and ".join(k for k, e in (("grasp", detected.grasp), ("release", detected.release)) if not e)
+    raise DetectionError(f"{recording}: no {missing} found among {len(detected.candidates)} candidates "
                          "(see detect.json); the target's existence probability never changed as a grasp or release would")

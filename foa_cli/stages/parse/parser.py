@@ -53,6 +53,10 @@ class Target:
             out["part"] = self.part
         return out
 
+    @classmethod
+    def from_dict(cls, doc: dict[str, Any]) -> Target:
+        return cls(str(doc["name"]), dict(doc.get("attributes") or {}), doc.get("part"))
+
 
 @dataclass(frozen=True)
 class TaskCandidate:
@@ -81,6 +85,16 @@ class ParseResult:
                       for t in self.tasks],
             "parser": describe(self.parser),
         }
+
+    @classmethod
+    def from_dict(cls, doc: dict[str, Any]) -> ParseResult:
+        """The result from its document (parse.json without the stage's head)."""
+        target = doc.get("target")
+        tasks = [TaskCandidate(t["verb"], Target.from_dict(t["object"]) if t.get("object") else None, t["type"])
+                 for t in doc.get("tasks") or []]
+        info = doc.get("parser") or {}
+        return cls(str(doc["text"]), list(doc.get("verbs") or []), Target.from_dict(target) if target else None, tasks,
+                   ParserInfo(str(info.get("backend", "")), str(info.get("model", "")), str(info.get("version", ""))))
 
 
 # -- text preparation ------------------------------------------------------------------

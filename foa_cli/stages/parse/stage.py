@@ -5,20 +5,48 @@ from __future__ import annotations
 import dataclasses
 import json
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
 
 from foa_cli import __version__, artifacts, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import NoTargetError, UsageError
-from foa_cli.stages.parse.parser import LanguageParser, ParseResult
+from foa_cli.stages.parse.parser import LanguageParser, ParseResult, Target
 
 
-def parse_document(result: ParseResult, cfg: Config, **extra: Any) -> dict[str, Any]:
-    """parse.json's content: the same on stdout and on disk."""
-    doc = result.to_dict()
-    head = {"schema": doc.pop("schema"), "foa_version": __version__, "config_sha256": cfg.digest("parse")}
-    return {**head, **extra, **doc}
+@dataclass(frozen=True)
+class Parsed:
+    """parse.json: the parse of one instruction, with what made it (the recording and its inputs' hash, when any)."""
+
+    result: ParseResult
+    config_sha256: str
+    recording: Optional[str] = None  # the next three: only for a recording's parse.json
+    source: Optional[str] = None  # transcript | --text
+    inputs_sha256: Optional[str] = None
+    foa_version: str = __version__
+
+    @property
+    def target(self) -> Optional[Target]:
+        return self.result.target
+
+    def to_doc(self) -> dict[str, Any]:
+        """The document: the same on stdout (foa parse --text) and on disk."""
+        doc = self.result.to_dict()
+        head: dict[str, Any] = {"schema": doc.pop("schema"), "foa_version": self.foa_version, "config_sha256": self.config_sha256}
+        if self.recording is not None:
+            head.update(recording=self.recording, source=self.source, inputs_sha256=self.inputs_sha256)
+        return {**head, **doc}
+
+    @classmethod
+    def from_doc(cls, doc: dict[str, Any]) -> Parsed:
+        return cls(ParseResult.from_dict(doc), str(doc.get("config_sha256", "")), doc.get("recording"), doc.get("source"),
+                   doc.get("inputs_sha256"), str(doc.get("foa_version", "")))
+
+
+def parse_document(result: ParseResult, cfg: Config) -> dict[str, Any]:
+    """The document of one instruction's parse, outside any recording (foa parse --text, --from-file)."""
+    return Parsed(result, cfg.digest("parse")).to_doc()
 
 
 def parse_text(lp: LanguageParser, cfg: Config, text: str) -> dict[str, Any]:
@@ -41,7 +69,7 @@ def parse_lines(lp: LanguageParser, cfg: Config, path: Path) -> Iterator[str]:
 
 
 def parse_recording(make_parser: Callable[[], LanguageParser], backend: str, cfg: Config, recording: Path, out: Path,
-                    text: Optional[str], force: bool = False) -> tuple[Path, dict[str, Any], bool]:
+                    text: Optional[str], force: bool = False) -> tuple[Path, Parsed, bool]:
     """Parse the recording's transcript (or ``text``) into OUT/NAME/parse.json.
 
     Returns the path, the document, and whether it was rerun (False: cached).
@@ -57,8 +85,13 @@ def parse_recording(make_parser: Callable[[], LanguageParser], backend: str, cfg
     folder = artifacts.stage_dir(out, rec.name)
     path = folder / artifacts.PARSE_JSON
     if pipeline.fresh(folder, "parse", key, force):
-        return path, artifacts.read_json(path, artifacts.PARSE_SCHEMA), False
-    doc = parse_document(make_parser().parse(text), cfg, recording=rec.name, source=source, inputs_sha256=key)
-    artifacts.write_atomic(path, (json.dumps(doc, indent=2, ensure_ascii=False) + "\n").encode())
+        return path, read_parsed(folder), False
+    parsed = Parsed(make_parser().parse(text), cfg.digest("parse"), rec.name, source, key)
+    artifacts.write_atomic(path, (json.dumps(parsed.to_doc(), indent=2, ensure_ascii=False) + "\n").encode())
     pipeline.record(folder, "parse", key, (artifacts.PARSE_JSON,), config_sha256=cfg.digest("parse"))
-    return path, doc, True
+    return path, parsed, True
+
+
+def read_parsed(folder: Path) -> Parsed:
+    """FOLDER/parse.json, checked against its schema."""
+    return Parsed.from_doc(artifacts.read_json(folder / artifacts.PARSE_JSON, artifacts.PARSE_SCHEMA))

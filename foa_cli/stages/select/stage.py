@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
 
@@ -12,9 +13,10 @@ import numpy as np
 
 from foa_cli import __version__, artifacts, detectors, pipeline
 from foa_cli.config import Config
-from foa_cli.errors import NoTargetError
+from foa_cli.errors import ArtifactError, NoTargetError
 from foa_cli.recording.reader import Recording
 from foa_cli.stages.parse.parser import Target
+from foa_cli.stages.parse.stage import Parsed, read_parsed
 from foa_cli.stages.select.detections import DetectionTable, Progress, measure_recording
 from foa_cli.stages.select.foa import Selection, match_class, select_target
 
@@ -48,20 +50,84 @@ def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], ou
 _SELECT_DEPS = (artifacts.PARSE_JSON, artifacts.DETECTIONS_NPZ)
 
 
+@dataclass(frozen=True)
+class TargetVoxel:
+    """A voxel that holds target detections: its index, how many, and their median position (env frame, m)."""
+
+    voxel: tuple[int, int, int]
+    detections: int
+    position: tuple[float, float, float]
+
+    def to_doc(self) -> dict[str, Any]:
+        return {"voxel": list(self.voxel), "detections": self.detections, "position": list(self.position)}
+
+    @classmethod
+    def from_doc(cls, doc: dict[str, Any]) -> TargetVoxel:
+        v, p = doc["voxel"], doc["position"]
+        return cls((int(v[0]), int(v[1]), int(v[2])), int(doc["detections"]), (float(p[0]), float(p[1]), float(p[2])))
+
+
+@dataclass(frozen=True)
+class Selected:
+    """select.json: the target-object-location FoA's summary (its per-detection masks are in select.npz)."""
+
+    inputs_sha256: str
+    recording: str
+    frame: str  # the environment frame of every position
+    detector: str
+    target: Target
+    target_class: str
+    frames: int  # colour frames the detector looked at
+    detections: int  # kept: confident ones of every class, and the target's counted weak ones
+    classes: dict[str, int]
+    name_foa: int  # detections of the target's class
+    attribute_foa: int  # of those, of the colour said: the target's
+    weak_counted: int
+    voxels: tuple[TargetVoxel, ...]
+    dropped: dict[str, int]
+    undecodable: dict[str, int]
+    foa_version: str = __version__
+
+    def to_doc(self) -> dict[str, Any]:
+        return {"foa_version": self.foa_version, "inputs_sha256": self.inputs_sha256, "recording": self.recording,
+                "frame": self.frame, "detector": self.detector, "target": self.target.to_dict(),
+                "target_class": self.target_class, "frames": self.frames, "detections": self.detections,
+                "classes": dict(self.classes), "name_foa": self.name_foa, "attribute_foa": self.attribute_foa,
+                "weak_counted": self.weak_counted, "voxels": [v.to_doc() for v in self.voxels],
+                "dropped": dict(self.dropped), "undecodable": dict(self.undecodable)}
+
+    @classmethod
+    def from_doc(cls, doc: dict[str, Any]) -> Selected:
+        return cls(str(doc["inputs_sha256"]), str(doc["recording"]), str(doc["frame"]), str(doc["detector"]),
+                   Target.from_dict(doc["target"]), str(doc["target_class"]), int(doc["frames"]), int(doc["detections"]),
+                   dict(doc["classes"]), int(doc["name_foa"]), int(doc["attribute_foa"]), int(doc["weak_counted"]),
+                   tuple(TargetVoxel.from_doc(v) for v in doc["voxels"]), dict(doc.get("dropped") or {}),
+                   dict(doc.get("undecodable") or {}), str(doc.get("foa_version", "")))
+
+
+def read_selected(folder: Path) -> Selected:
+    """FOLDER/select.json, checked against its schema."""
+    try:
+        return Selected.from_doc(artifacts.read_json(folder / artifacts.SELECT_JSON, artifacts.SELECT_SCHEMA))
+    except (KeyError, TypeError, ValueError, IndexError) as err:
+        raise ArtifactError(f"{folder / artifacts.SELECT_JSON}: a field is missing or malformed ({err}); "
+                            "rerun foa select --force") from err
+
+
 def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional[str] = None, force: bool = False,
-                     progress: Progress = None) -> dict[str, Any]:
+                     progress: Progress = None) -> Selected:
     """select.npz and select.json: the target-object-location FoA (paper III-B-2)."""
     rec = pipeline.shared_recording(recording, cfg)
-    parse_doc = artifacts.read_json(artifacts.stage_dir(out, rec.name) / artifacts.PARSE_JSON, artifacts.PARSE_SCHEMA)
-    target = _target_of(rec, parse_doc)
+    parsed = read_parsed(artifacts.stage_dir(out, rec.name))
+    target = _target_of(rec, parsed)
     pipeline.note_source(rec, out)
     table, det_meta, det_key = measured_detections(rec, cfg, detector, out, force, progress)
     det_name = det_meta["detector"]
-    key = artifacts.digest("select", det_key, parse_doc.get("inputs_sha256"), dataclasses.asdict(cfg.select))
+    key = artifacts.digest("select", det_key, parsed.inputs_sha256, dataclasses.asdict(cfg.select))
     folder = artifacts.stage_dir(out, rec.name)
     path = folder / artifacts.SELECT_JSON
     if pipeline.fresh(folder, "select", key, force, _SELECT_DEPS):
-        return artifacts.read_json(path, artifacts.SELECT_SCHEMA)
+        return read_selected(folder)
     classes = detectors.kind(det_name).classes(rec, cfg)
     target_class = match_class(target, classes, cfg.select.foa.synonyms)
     if target_class is None:
@@ -69,24 +135,23 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
                             f"add a synonym with --set select.foa.synonyms.{target.name.replace(' ', '_')}=CLASS (classes: {', '.join(classes[:30])})")
     sel = select_target(table, target, target_class, cfg.select)
     _require_target(recording, target, target_class, table, sel)
-    doc = _select_summary(rec, table, sel, target, det_meta, key, cfg.select.foa.min_score)
+    selected = _select_summary(rec, table, sel, target, det_meta, key, cfg.select.foa.min_score)
     arrays = {**table.arrays(), "t": rec.t(table.stamp_ns), "voxel": sel.voxel, "name_mask": sel.name_mask,
               "color_mask": sel.color_mask, "target_mask": sel.target_mask, "kept": sel.kept,
               "meta": np.array(json.dumps({"schema": artifacts.SELECT_SCHEMA, "foa_version": __version__, "inputs_sha256": key}))}
     artifacts.write_npz(folder / artifacts.SELECT_NPZ, arrays)
-    artifacts.write_json(path, artifacts.SELECT_SCHEMA, doc)
+    artifacts.write_json(path, artifacts.SELECT_SCHEMA, selected.to_doc())
     pipeline.record(folder, "select", key, (artifacts.SELECT_JSON, artifacts.SELECT_NPZ), _SELECT_DEPS, config_sha256=cfg.digest("recording", "select"))
-    return {"schema": artifacts.SELECT_SCHEMA, **doc}
+    return selected
 
 
-def _target_of(rec: Recording, parse_doc: dict[str, Any]) -> Target:
-    target = parse_doc.get("target")
-    if not target:
-        verbs = parse_doc.get("verbs") or []
+def _target_of(rec: Recording, parsed: Parsed) -> Target:
+    if parsed.target is None:
+        verbs = parsed.result.verbs
         why = "no task verb" if not verbs else f"no object for {', '.join(verbs)}"
-        raise NoTargetError(f"{rec.path}: the instruction {parse_doc.get('text')!r} has {why}; "
+        raise NoTargetError(f"{rec.path}: the instruction {parsed.result.text!r} has {why}; "
                             "say what is manipulated (or add the verb to parse.verbs), or give --text")
-    return Target(target["name"], target.get("attributes") or {}, target.get("part"))
+    return parsed.target
 
 
 def _require_target(recording: Path, target: Target, klass: str, table: DetectionTable, sel: Selection) -> None:
@@ -100,22 +165,22 @@ def _require_target(recording: Path, target: Target, klass: str, table: Detectio
 
 
 def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, target: Target, det_meta: dict[str, Any], key: str,
-                    min_score: float) -> dict[str, Any]:
-    voxels: dict[tuple[int, ...], list[int]] = {}
+                    min_score: float) -> Selected:
+    voxels: dict[tuple[int, int, int], list[int]] = {}
     for i in np.flatnonzero(sel.target_mask):
-        voxels.setdefault(tuple(int(x) for x in sel.voxel[i]), []).append(int(i))
-    return {
-        "foa_version": __version__, "inputs_sha256": key, "recording": rec.name, "frame": rec.env_frame,
-        "detector": det_meta["detector"], "target": target.to_dict(), "target_class": sel.target_class,
-        "frames": int(len(table.frame_stamp_ns)), "detections": int(sel.kept.sum()),
-        "classes": dict(sorted(Counter(table.class_id[sel.kept].tolist()).items())),
-        "name_foa": int(sel.name_mask.sum()), "attribute_foa": int(sel.target_mask.sum()),
-        "weak_counted": int((sel.target_mask & (table.score < min_score)).sum()),
-        "voxels": [{"voxel": list(v), "detections": len(ix),
-                    "position": [round(float(x), 4) for x in np.median(table.xyz[ix], axis=0)]}
-                   for v, ix in sorted(voxels.items())],
-        "dropped": det_meta.get("dropped", {}), "undecodable": det_meta.get("undecodable", {}),
-    }
+        v = sel.voxel[i]
+        voxels.setdefault((int(v[0]), int(v[1]), int(v[2])), []).append(int(i))
+
+    def median(ix: list[int]) -> tuple[float, float, float]:
+        m = np.median(table.xyz[ix], axis=0)
+        return round(float(m[0]), 4), round(float(m[1]), 4), round(float(m[2]), 4)
+
+    return Selected(
+        key, rec.name, rec.env_frame, str(det_meta["detector"]), target, sel.target_class, int(len(table.frame_stamp_ns)),
+        int(sel.kept.sum()), dict(sorted(Counter(table.class_id[sel.kept].tolist()).items())), int(sel.name_mask.sum()),
+        int(sel.target_mask.sum()), int((sel.target_mask & (table.score < min_score)).sum()),
+        tuple(TargetVoxel(v, len(ix), median(ix)) for v, ix in sorted(voxels.items())),
+        dict(det_meta.get("dropped", {})), dict(det_meta.get("undecodable", {})))
 
 
 def _digest(cfg: Config, part: str) -> str:

@@ -1,0 +1,103 @@
+"""The task model (paper III-C): task templates filled from the verbal FoA, and the encoder that fills them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from foa_cli import __version__
+from foa_cli.config import EncodeConfig
+from foa_cli.geometry import Array
+from foa_cli.stages.detect.stage import Detected, Event
+from foa_cli.stages.encode.templates import position_parameters, task_group
+from foa_cli.stages.parse.parser import ParseResult, Target
+
+
+@dataclass(frozen=True)
+class Where:
+    """Where and when the hand held the target: a grasp or a release (env frame, m; seconds from the start)."""
+
+    stamp_ns: int
+    t: float
+    location: tuple[int, int, int]  # the voxel
+    position: tuple[float, float, float]
+
+    def to_doc(self) -> dict[str, Any]:
+        return {"stamp_ns": self.stamp_ns, "t": self.t, "location": list(self.location), "position": list(self.position)}
+
+    @classmethod
+    def from_doc(cls, d: dict[str, Any]) -> Where:
+        loc, pos = d["location"], d["position"]
+        return cls(int(d["stamp_ns"]), float(d["t"]), (int(loc[0]), int(loc[1]), int(loc[2])),
+                   (float(pos[0]), float(pos[1]), float(pos[2])))
+
+    @classmethod
+    def of(cls, event: Event) -> Where:
+        return cls(event.stamp_ns, event.t, event.voxel, event.position)
+
+
+@dataclass(frozen=True)
+class Task:
+    """One task of the instruction: its template (type), the verbs that said it, and its object; the task on the
+    target is filled with the hand, the grasp, the release and the template's position parameters."""
+
+    type: str
+    verbs: tuple[str, ...]
+    object: Optional[Target]
+    hand: Optional[str] = None
+    grasp: Optional[Where] = None
+    release: Optional[Where] = None
+    parameters: dict[str, Any] = field(default_factory=dict)  # pick-place: waypoints; rotate-linkage: circle; slide: direction, distance
+
+    def to_doc(self) -> dict[str, Any]:
+        doc: dict[str, Any] = {"type": self.type, "verbs": list(self.verbs), "object": self.object.to_dict() if self.object else None}
+        if self.grasp is not None and self.release is not None:
+            doc.update(hand=self.hand, grasp=self.grasp.to_doc(), release=self.release.to_doc(), **self.parameters)
+        return doc
+
+    @classmethod
+    def from_doc(cls, d: dict[str, Any]) -> Task:
+        obj = Target.from_dict(d["object"]) if d.get("object") else None
+        if "grasp" not in d:
+            return cls(str(d["type"]), tuple(d["verbs"]), obj)
+        params = {k: v for k, v in d.items() if k not in ("type", "verbs", "object", "hand", "grasp", "release")}
+        return cls(str(d["type"]), tuple(d["verbs"]), obj, str(d["hand"]), Where.from_doc(d["grasp"]),
+                   Where.from_doc(d["release"]), params)
+
+
+@dataclass(frozen=True)
+class TaskModel:
+    """task_model.yaml: the instruction's tasks, in its order, in the environment frame."""
+
+    inputs_sha256: str
+    recording: str
+    instruction: str
+    frame: str
+    tasks: tuple[Task, ...]
+    foa_version: str = __version__
+
+    def to_doc(self, schema: str) -> dict[str, Any]:
+        return {"schema": schema, "foa_version": self.foa_version, "inputs_sha256": self.inputs_sha256,
+                "recording": self.recording, "instruction": self.instruction, "frame": self.frame,
+                "tasks": [t.to_doc() for t in self.tasks]}
+
+    @classmethod
+    def from_doc(cls, d: dict[str, Any]) -> TaskModel:
+        return cls(str(d["inputs_sha256"]), str(d["recording"]), str(d["instruction"]), str(d["frame"]),
+                   tuple(Task.from_doc(t) for t in d["tasks"]), str(d.get("foa_version", "")))
+
+
+def encode(parsed: ParseResult, detected: Detected, grasp: Event, release: Event, hand_path: Array, cfg: EncodeConfig,
+           inputs_sha256: str) -> TaskModel:
+    """The task model: the parse's task candidates grouped into tasks; the first task on the target is filled with the
+    grasp-release FoA and the hand's path between grasp and release (env frame, m)."""
+    tasks: list[Task] = []
+    candidates = [{"verb": t.verb, "object": t.object.to_dict() if t.object else None, "type": t.type} for t in parsed.tasks]
+    for group in task_group(candidates):
+        obj = Target.from_dict(group["object"]) if group["object"] else None
+        task = Task(group["type"], tuple(group["verbs"]), obj)
+        if obj is not None and obj.name == detected.target.name and not any(t.grasp for t in tasks):
+            task = Task(task.type, task.verbs, obj, grasp.hand, Where.of(grasp), Where.of(release),
+                        position_parameters(group["type"], hand_path, cfg.waypoint_spacing_m))
+        tasks.append(task)
+    return TaskModel(inputs_sha256, detected.recording, parsed.text, detected.frame, tuple(tasks))
