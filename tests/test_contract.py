@@ -195,3 +195,19 @@ def test_the_typed_results_read_back_their_documents(name: str) -> None:
         assert {"schema": doc["schema"], **kind.from_doc(doc).to_doc()} == doc, f
     model = yaml.safe_load((folder / "task_model.yaml").read_text())
     assert TaskModel.from_doc(model).to_doc(model["schema"]) == model
+
+
+def test_a_built_wheel_carries_the_default_config(tmp_path: Path) -> None:
+    """pip install of a wheel (not the source tree) finds default.yaml through importlib.resources."""
+    import subprocess
+    import sys
+    import zipfile
+
+    root = Path(__file__).resolve().parent.parent
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(tmp_path),
+                    str(root)], check=True, capture_output=True, cwd=tmp_path)
+    (wheel,) = tmp_path.glob("foa-*.whl")
+    with zipfile.ZipFile(wheel) as zf:
+        packaged = zf.read("foa_cli/default.yaml")
+    assert packaged == (root / "configs" / "default.yaml").read_bytes()
+    assert load_config().source[0].endswith("default.yaml")

@@ -180,3 +180,15 @@ def test_a_hand_that_stops_on_the_surface_is_in_contact_when_it_stops(cfg: Confi
     grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect), cfg.detect).grasp
     assert grasp is not None
     assert abs(grasp.event_ns / S - touch) <= 0.15
+
+
+def test_the_slide_template_gets_the_hands_direction_and_distance() -> None:
+    from foa_cli.stages.encode.templates import position_parameters
+
+    t = np.linspace(0, 1, 40)[:, None]
+    path = np.array([0.9, -0.2, 0.8]) + t * np.array([0.0, 0.3, 0.0]) + np.random.default_rng(0).normal(0, 0.001, (40, 3))
+    path[5] = np.nan  # a dropped tracker sample
+    params = position_parameters("slide", path, 0.05)
+    assert params["distance"] == pytest.approx(0.3, abs=0.01)
+    assert params["direction"] == pytest.approx([0.0, 1.0, 0.0], abs=0.02)
+    assert position_parameters("slide", np.full((3, 3), np.nan), 0.05) == {"direction": None, "distance": None}
