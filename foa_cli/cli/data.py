@@ -155,3 +155,19 @@ def _synth_one(job: tuple[str, str, int, Path, Any]) -> None:
     from foa_cli.synth.record import synthesize
 
     synthesize(*job)
+
+
+@app.command("import")
+def import_cmd(
+    recording: Path = typer.Argument(..., help="An Azure Kinect recording (.mkv), as k4arecorder writes it."),
+    output: Path = typer.Option(..., "-o", "--out", help="The MCAP file to write."),
+    text: Optional[str] = typer.Option(None, "--text", help="The instruction, written as the transcript."),
+) -> None:
+    """An Azure Kinect Matroska recording as the MCAP foa reads: colour, depth (raw and registered to colour), IMU, TF."""
+    from foa_cli.recording.k4a_import import import_k4a
+
+    if output.suffix != ".mcap":
+        raise UsageError(f"{output}: foa import writes an MCAP file; give -o NAME.mcap")
+    counts = import_k4a(recording, output, text)
+    out.print(f"wrote {output}: " + ", ".join(f"{topic} x{n}" for topic, n in sorted(counts.items())), highlight=False)
+

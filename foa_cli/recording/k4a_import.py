@@ -1,0 +1,120 @@
+"""``foa import``: an Azure Kinect Matroska recording rewritten as the MCAP that foa reads (the ROS 2 driver's layout).
+
+Topics, as the Azure Kinect ROS driver publishes them:
+- /rgb/image_raw/compressed (MJPG frames as they are, no re-encoding) or
+  /rgb/image_raw (BGRA32, NV12, YUY2 decoded to bgra8), and /rgb/camera_info;
+- /depth/image_raw (16UC1 mm, the depth camera's own) and /depth/camera_info;
+- /depth_to_rgb/image_raw (16UC1 mm, registered to the colour camera) and /depth_to_rgb/camera_info;
+- /imu (sensor_msgs/Imu), /tf_static (camera_base, depth_camera_link, rgb_camera_link), /transcript with --text.
+
+Stamps are the device's timestamps (ns): each block's time plus the
+recording's K4A_START_OFFSET_NS.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from foa_cli.errors import RecordingError
+from foa_cli.geometry import Array, invert, make_transform, matrix_to_quat
+from foa_cli.recording.k4a import CameraCalibration, Capture, ImuSample, captures, open_k4a, register_depth
+from foa_cli.recording.writer import RecordingWriter, header
+
+# camera_base (x forward, y left, z up) to an optical frame (z forward, x right, y down)
+OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+
+def camera_info(cam: CameraCalibration, stamp_ns: int, frame_id: str) -> dict[str, Any]:
+    """sensor_msgs/CameraInfo of a camera at its mode (rational_polynomial: k1, k2, p1, p2, k3, k4, k5, k6)."""
+    k = cam.k
+    return {"header": header(stamp_ns, frame_id), "height": cam.height, "width": cam.width,
+            "distortion_model": "rational_polynomial", "d": [float(x) for x in cam.d], "k": [float(x) for x in k.ravel()],
+            "r": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+            "p": [float(k[0, 0]), 0.0, float(k[0, 2]), 0.0, 0.0, float(k[1, 1]), float(k[1, 2]), 0.0, 0.0, 0.0, 1.0, 0.0],
+            "binning_x": 0, "binning_y": 0, "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
+
+
+def _tf(parent: str, child: str, t: Array, stamp: int) -> dict[str, Any]:
+    q = matrix_to_quat(t[:3, :3])
+    return {"header": header(stamp, parent), "child_frame_id": child,
+            "transform": {"translation": dict(zip("xyz", map(float, t[:3, 3]))), "rotation": dict(zip("xyzw", map(float, q)))}}
+
+
+def static_transforms(colour: CameraCalibration, stamp: int) -> dict[str, Any]:
+    """/tf_static: camera_base at the depth camera (its optical axis forward), and the colour camera from the calibration."""
+    base_T_depth = make_transform(np.zeros(3), matrix_to_quat(OPTICAL))
+    depth_T_colour_inv = np.eye(4)
+    depth_T_colour_inv[:3, :3], depth_T_colour_inv[:3, 3] = colour.depth_R, colour.depth_t  # x_colour = R x_depth + t
+    base_T_colour = base_T_depth @ invert(depth_T_colour_inv)
+    return {"transforms": [_tf("camera_base", "depth_camera_link", base_T_depth, stamp),
+                           _tf("camera_base", "rgb_camera_link", base_T_colour, stamp)]}
+
+
+def _image(stamp: int, frame_id: str, img: np.ndarray, encoding: str) -> dict[str, Any]:
+    h, w = img.shape[:2]
+    return {"header": header(stamp, frame_id), "height": h, "width": w, "encoding": encoding, "is_bigendian": 0,
+            "step": int(img.strides[0]), "data": np.ascontiguousarray(img).tobytes()}
+
+
+def import_k4a(src: Path, dst: Path, text: Optional[str] = None) -> dict[str, int]:
+    """Write ``dst`` (MCAP) from the Matroska recording ``src``; the number of messages per topic.
+
+    ``dst`` appears whole or not at all: the file is written beside it and renamed.
+    """
+    container, info = open_k4a(src)
+    counts: dict[str, int] = {}
+    tmp = dst.with_name(f".{dst.name}.part")
+    try:
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        with container, RecordingWriter(tmp) as writer:
+            def put(topic: str, msg_type: str, msg: dict[str, Any], stamp: int) -> None:
+                writer.write(topic, msg_type, msg, stamp)
+                counts[topic] = counts.get(topic, 0) + 1
+
+            first: Optional[int] = None
+            for item in captures(container, info):
+                if first is None:
+                    first = item.stamp_ns
+                    put("/tf_static", "tf2_msgs/TFMessage", static_transforms(info.colour, first), first)
+                    if text:
+                        put("/transcript", "std_msgs/String", {"data": text}, first)
+                if isinstance(item, ImuSample):
+                    put("/imu", "sensor_msgs/Imu", _imu(item), item.stamp_ns)
+                else:
+                    _frame(put, item, info.colour, info.depth, info.colour_format)
+            if first is None:
+                raise RecordingError(f"{src}: no colour, depth or IMU sample in the file; record some frames")
+        os.replace(tmp, dst)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return counts
+
+
+def _frame(put: Any, item: Capture, colour: CameraCalibration, depth: Optional[CameraCalibration], fmt: str) -> None:
+    stamp = item.stamp_ns
+    if item.track == "COLOR":
+        put("/rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(colour, stamp, "rgb_camera_link"), stamp)
+        if fmt == "MJPG":
+            put("/rgb/image_raw/compressed", "sensor_msgs/CompressedImage",
+                {"header": header(stamp, "rgb_camera_link"), "format": "jpeg", "data": item.data}, stamp)
+        else:
+            put("/rgb/image_raw", "sensor_msgs/Image", _image(stamp, "rgb_camera_link", item.data, "bgra8"), stamp)
+    elif item.track == "DEPTH" and depth is not None:
+        put("/depth/camera_info", "sensor_msgs/CameraInfo", camera_info(depth, stamp, "depth_camera_link"), stamp)
+        put("/depth/image_raw", "sensor_msgs/Image", _image(stamp, "depth_camera_link", item.data, "16UC1"), stamp)
+        registered = register_depth(item.data, depth, colour)
+        put("/depth_to_rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(colour, stamp, "rgb_camera_link"), stamp)
+        put("/depth_to_rgb/image_raw", "sensor_msgs/Image", _image(stamp, "rgb_camera_link", registered, "16UC1"), stamp)
+
+
+def _imu(s: ImuSample) -> dict[str, Any]:
+    zero9 = [0.0] * 9
+    return {"header": header(s.stamp_ns, "imu_link"), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
+            "orientation_covariance": [-1.0] + [0.0] * 8,  # no orientation estimate (REP 145)
+            "angular_velocity": dict(zip("xyz", map(float, s.gyro))), "angular_velocity_covariance": zero9,
+            "linear_acceleration": dict(zip("xyz", map(float, s.accel))), "linear_acceleration_covariance": zero9}

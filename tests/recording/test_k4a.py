@@ -1,0 +1,164 @@
+"""foa import: Azure Kinect Matroska recordings, checked against the SDK's own answers and a plane's geometry."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Optional
+
+import cv2
+import numpy as np
+import pytest
+
+from foa_cli.recording import k4a
+from foa_cli.recording.k4a_import import import_k4a
+from tests.conftest import SHARED, needs_shared
+from tests.test_cli import run
+
+MKV = SHARED / "fixtures" / "real" / "azure-kinect-mkv" / "recording.mkv"
+ORACLE = Path(__file__).resolve().parent.parent / "data" / "k4a_oracle.json"  # tools/k4a_oracle.py, the SDK's libk4a
+
+
+def _calibration_json() -> bytes:
+    import av
+
+    with av.open(str(MKV)) as c:
+        return bytes(next(s for s in c.streams if s.type == "attachment").data)
+
+
+def make_mkv(path: Path, calibration: Optional[bytes], mode: str = "MJPG_720P", depth_size: tuple[int, int] = (640, 576),
+             depth_mm: Optional[np.ndarray] = None) -> Path:
+    """A small recording in the recorder's layout: a COLOR track (MJPEG) and a DEPTH track (16-bit, lossless), tagged."""
+    import av
+
+    with av.open(str(path), "w", format="matroska") as c:
+        colour = c.add_stream("mjpeg", rate=5)
+        colour.width, colour.height, colour.pix_fmt = 1280, 720, "yuvj420p"
+        colour.metadata.update({"title": "COLOR", "K4A_COLOR_MODE": mode})
+        depth = c.add_stream("ffv1", rate=5)  # FFmpeg's Matroska muxer writes no raw 16-bit video; ffv1 is lossless
+        depth.width, depth.height, depth.pix_fmt = depth_size[0], depth_size[1], "gray16le"
+        depth.metadata.update({"title": "DEPTH", "K4A_DEPTH_MODE": "NFOV_UNBINNED"})
+        if calibration is not None:
+            c.add_attachment("calibration.json", "application/octet-stream", calibration)
+        image = np.zeros((720, 1280, 3), np.uint8)
+        image[300:420, 560:720] = (200, 30, 30)
+        for p in colour.encode(av.VideoFrame.from_ndarray(image, format="rgb24")):
+            c.mux(p)
+        for p in colour.encode():
+            c.mux(p)
+        d = depth_mm if depth_mm is not None else np.full(depth_size[::-1], 1000, np.uint16)
+        for p in depth.encode(av.VideoFrame.from_ndarray(d.astype(np.uint16), format="gray16le")):
+            c.mux(p)
+        for p in depth.encode():
+            c.mux(p)
+    return path
+
+
+@needs_shared
+def test_mode_intrinsics_are_the_sdks() -> None:
+    """The colour (720P) and depth (NFOV unbinned) cameras' matrices and distortion, as libk4a gives them."""
+    oracle = json.loads(ORACLE.read_text())
+    container, info = k4a.open_k4a(MKV)
+    container.close()
+    for cam, name in ((info.colour, "colour"), (info.depth, "depth")):
+        assert cam is not None
+        assert cam.k == pytest.approx(np.array(oracle[name]["k"]), abs=1e-3)
+        assert cam.d == pytest.approx(np.array(oracle[name]["d"]), abs=1e-6)
+
+
+@needs_shared
+def test_depth_pixels_land_where_the_sdk_puts_them() -> None:
+    """Each depth pixel's 3D point in the colour camera within 1 mm of libk4a's, and its colour pixel within 0.5 px."""
+    oracle = json.loads(ORACLE.read_text())
+    container, info = k4a.open_k4a(MKV)
+    container.close()
+    assert info.depth is not None
+    grid = oracle["grid"]
+    assert len(grid) > 300
+    depth = np.zeros((info.depth.height, info.depth.width), np.uint16)
+    for g in grid:
+        depth[g["depth_px"][1], g["depth_px"][0]] = g["depth_mm"]
+    pts, ok = k4a.depth_points(depth, info.depth)
+    index = np.array([g["depth_px"][1] * info.depth.width + g["depth_px"][0] for g in grid])
+    x = pts[index] @ info.colour.depth_R.T + info.colour.depth_t
+    assert ok[index].all()
+    assert np.abs(x - np.array([g["colour_m"] for g in grid])).max() < 0.001
+    uv, _ = cv2.projectPoints(x.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), info.colour.k, info.colour.d)
+    assert np.abs(uv.reshape(-1, 2) - np.array([g["colour_px"] for g in grid])).max() < 0.5
+
+
+@needs_shared
+def test_the_real_recording_imports_with_every_role_but_the_skeleton(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "mug.mcap"
+    code, _, err = run(capsys, monkeypatch, "import", str(MKV), "-o", str(out))
+    assert code == 0, err
+    code, text, err = run(capsys, monkeypatch, "inspect", "--json", str(out))
+    assert code == 0, err
+    roles = json.loads(text)["roles"]
+    missing = {name for name, role in roles.items() if not role["topic"]}
+    assert missing == {"skeleton", "transcript", "tf", "detections"}
+
+
+@needs_shared
+def test_select_finds_the_mug_where_the_sdk_places_it(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """The mug is the target, in the colour camera's frame, within 2 cm of where libk4a's own registration puts
+    the nearest surface in the same box (tests/data/k4a_oracle.json)."""
+    out = tmp_path / "mug.mcap"
+    import_k4a(MKV, out, "Pick up the cup.")
+    for stage in ("parse", "select"):
+        code, _, err = run(capsys, monkeypatch, stage, str(out), "-o", str(tmp_path / "out"))
+        assert code == 0, err
+    sel = json.loads((tmp_path / "out" / "mug" / "select.json").read_text())
+    assert sel["target_class"] == "cup" and sel["frame"] == "rgb_camera_link" and len(sel["voxels"]) == 1
+    sdk = np.array(json.loads(ORACLE.read_text())["median_m"])
+    assert np.linalg.norm(np.array(sel["voxels"][0]["position"]) - sdk) < 0.02
+
+
+@needs_shared
+def test_registered_depth_of_a_plane_matches_its_geometry(tmp_path: Path) -> None:
+    """A wall 1 m in front of the depth camera, registered to colour: each colour pixel's depth is where its ray
+    meets the wall, within 1 cm in at least 99% of the pixels away from the wall's edges."""
+    src = make_mkv(tmp_path / "wall.mkv", _calibration_json())
+    container, info = k4a.open_k4a(src)
+    container.close()
+    assert info.depth is not None
+    reg = k4a.register_depth(np.full((576, 640), 1000, np.uint16), info.depth, info.colour).astype(np.float64) / 1000
+    n = info.colour.depth_R @ np.array([0.0, 0.0, 1.0])  # the wall's normal in the colour camera
+    d = 1.0 + n @ info.colour.depth_t
+    u, v = np.meshgrid(np.arange(1280.0), np.arange(720.0))
+    rays = cv2.undistortPointsIter(np.stack([u.ravel(), v.ravel()], 1).reshape(-1, 1, 2), info.colour.k, info.colour.d,
+                                   np.eye(3), np.eye(3), (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 1e-9)).reshape(-1, 2)
+    expected = (d / (rays @ n[:2] + n[2])).reshape(720, 1280)
+    covered = reg > 0
+    interior = cv2.erode(covered.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    assert interior.mean() > 0.5
+    assert (np.abs(reg - expected)[interior] <= 0.01).mean() >= 0.99
+
+
+def _one_line(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, src: Path, tmp_path: Path) -> str:
+    out = tmp_path / "x.mcap"
+    code, _, err = run(capsys, monkeypatch, "import", str(src), "-o", str(out))
+    assert code == 3 and err.count("\n") == 1 and str(src) in err and "Traceback" not in err
+    assert not out.exists() and not list(tmp_path.glob(".*.part"))
+    return err
+
+
+def test_a_file_that_is_not_matroska(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    bad = tmp_path / "notes.mkv"
+    bad.write_text("not a recording\n")
+    assert "not a Matroska file" in _one_line(capsys, monkeypatch, bad, tmp_path)
+
+
+@needs_shared
+@pytest.mark.parametrize(("kwargs", "says"), [
+    ({"calibration": None}, "no calibration.json attachment"),
+    ({"mode": "MJPG_900P"}, "unknown colour mode 'MJPG_900P'"),
+    ({"depth_size": (320, 288)}, "the DEPTH track is 320x288, its mode NFOV_UNBINNED is 640x576"),
+], ids=["no-calibration", "colour-mode", "depth-size"])
+def test_bad_recordings_get_one_line(kwargs: dict[str, Any], says: str, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    args = {"calibration": _calibration_json(), **kwargs}
+    src = make_mkv(tmp_path / "bad.mkv", **args)
+    assert says in _one_line(capsys, monkeypatch, src, tmp_path)
