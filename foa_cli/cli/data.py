@@ -162,12 +162,13 @@ def import_cmd(
     recording: Path = typer.Argument(..., help="An Azure Kinect recording (.mkv), as k4arecorder writes it."),
     output: Path = typer.Option(..., "-o", "--out", help="The MCAP file to write."),
     text: Optional[str] = typer.Option(None, "--text", help="The instruction, written as the transcript."),
+    hands: str = typer.Option("mediapipe", "--hands", help="mediapipe: the hands from the colour images, as the skeleton; none."),
 ) -> None:
     """An Azure Kinect Matroska recording as the MCAP foa reads: colour, depth (raw and registered to colour), IMU, TF."""
     from foa_cli.recording.k4a_import import import_k4a
 
     if output.suffix != ".mcap":
         raise UsageError(f"{output}: foa import writes an MCAP file; give -o NAME.mcap")
-    counts = import_k4a(recording, output, text)
+    counts = import_k4a(recording, output, text, hands)
     out.print(f"wrote {output}: " + ", ".join(f"{topic} x{n}" for topic, n in sorted(counts.items())), highlight=False)
 

@@ -100,8 +100,12 @@ def _frames_progress(recording: Path) -> tuple[Progress, Callable[[int], None]]:
 
 @app.command("select")
 def select_cmd(recording: Path = RECORDING_ARG, output: Path = OUT_OPT, detector: Optional[DetectorName] = DETECTOR_OPT,
-               force: bool = FORCE_OPT) -> None:
+               force: bool = FORCE_OPT,
+               text: Optional[str] = typer.Option(None, "--text", help="The instruction: parse it first (else parse.json)."),
+               ) -> None:
     """The object selector: the target's locations (paper III-B-2) into select.npz and select.json."""
+    if text is not None:
+        parse_stage.parse_recording(lambda: language_parser(None), _backend_name(None), cfg(), recording, output, text, force)
     progress, update = _frames_progress(recording)
     with progress:
         sel = select_stage.select_recording(cfg(), recording, output, detector.value if detector else None, force, update)

@@ -5,7 +5,9 @@ Topics, as the Azure Kinect ROS driver publishes them:
   /rgb/image_raw (BGRA32, NV12, YUY2 decoded to bgra8), and /rgb/camera_info;
 - /depth/image_raw (16UC1 mm, the depth camera's own) and /depth/camera_info;
 - /depth_to_rgb/image_raw (16UC1 mm, registered to the colour camera) and /depth_to_rgb/camera_info;
-- /imu (sensor_msgs/Imu), /tf_static (camera_base, depth_camera_link, rgb_camera_link), /transcript with --text.
+- /imu (sensor_msgs/Imu), /tf_static (camera_base, depth_camera_link, rgb_camera_link), /transcript with --text;
+- with ``hands="mediapipe"``, /body_tracking_data: the hands MediaPipe finds in the colour images, lifted to 3D
+  with the registered depth, as the driver's joints (wrist, hand, hand tip, thumb of each side; body id 1).
 
 Stamps are the device's timestamps (ns): each block's time plus the
 recording's K4A_START_OFFSET_NS.
@@ -17,12 +19,13 @@ import os
 from pathlib import Path
 from typing import Any, Optional
 
+import cv2
 import numpy as np
 
 from foa_cli.errors import RecordingError
 from foa_cli.geometry import Array, invert, make_transform, matrix_to_quat
 from foa_cli.recording.k4a import CameraCalibration, Capture, ImuSample, captures, open_k4a, register_depth
-from foa_cli.recording.writer import RecordingWriter, header
+from foa_cli.recording.writer import RecordingWriter, header, joint_marker
 
 # camera_base (x forward, y left, z up) to an optical frame (z forward, x right, y down)
 OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
@@ -60,13 +63,20 @@ def _image(stamp: int, frame_id: str, img: np.ndarray, encoding: str) -> dict[st
             "step": int(img.strides[0]), "data": np.ascontiguousarray(img).tobytes()}
 
 
-def import_k4a(src: Path, dst: Path, text: Optional[str] = None) -> dict[str, int]:
+def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "none") -> dict[str, int]:
     """Write ``dst`` (MCAP) from the Matroska recording ``src``; the number of messages per topic.
+
+    ``hands``: ``mediapipe`` finds the hands in the colour images (frames without a hand are counted as
+    ``hands: none found``), ``none`` writes no skeleton.
 
     ``dst`` appears whole or not at all: the file is written beside it and renamed.
     """
+    if hands not in ("none", "mediapipe"):
+        raise RecordingError(f"{src}: unknown --hands {hands!r}; use mediapipe or none")
+    finder = _hand_finder() if hands == "mediapipe" else None
     container, info = open_k4a(src)
     counts: dict[str, int] = {}
+    colour_of: dict[int, np.ndarray] = {}  # a colour image waiting for its depth (same capture)
     tmp = dst.with_name(f".{dst.name}.part")
     try:
         dst.parent.mkdir(parents=True, exist_ok=True)
@@ -85,7 +95,9 @@ def import_k4a(src: Path, dst: Path, text: Optional[str] = None) -> dict[str, in
                 if isinstance(item, ImuSample):
                     put("/imu", "sensor_msgs/Imu", _imu(item), item.stamp_ns)
                 else:
-                    _frame(put, item, info.colour, info.depth, info.colour_format)
+                    registered = _frame(put, item, info.colour, info.depth, info.colour_format)
+                    if finder is not None:
+                        _hands(put, finder, item, registered, colour_of, info.colour, counts)
             if first is None:
                 raise RecordingError(f"{src}: no colour, depth or IMU sample in the file; record some frames")
         os.replace(tmp, dst)
@@ -95,7 +107,9 @@ def import_k4a(src: Path, dst: Path, text: Optional[str] = None) -> dict[str, in
     return counts
 
 
-def _frame(put: Any, item: Capture, colour: CameraCalibration, depth: Optional[CameraCalibration], fmt: str) -> None:
+def _frame(put: Any, item: Capture, colour: CameraCalibration, depth: Optional[CameraCalibration],
+           fmt: str) -> Optional[np.ndarray]:
+    """Write one capture's colour or depth messages; the registered depth (mm) of a depth capture."""
     stamp = item.stamp_ns
     if item.track == "COLOR":
         put("/rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(colour, stamp, "rgb_camera_link"), stamp)
@@ -110,6 +124,44 @@ def _frame(put: Any, item: Capture, colour: CameraCalibration, depth: Optional[C
         registered = register_depth(item.data, depth, colour)
         put("/depth_to_rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(colour, stamp, "rgb_camera_link"), stamp)
         put("/depth_to_rgb/image_raw", "sensor_msgs/Image", _image(stamp, "rgb_camera_link", registered, "16UC1"), stamp)
+        return registered
+    return None
+
+
+def _hand_finder() -> Any:
+    from foa_cli.detectors.hands import MediaPipeHands
+
+    return MediaPipeHands()
+
+
+def _hands(put: Any, finder: Any, item: Capture, registered: Optional[np.ndarray], colour_of: dict[int, np.ndarray],
+           cam: CameraCalibration, counts: dict[str, int]) -> None:
+    """/body_tracking_data for a capture once both its colour image and its registered depth are read."""
+    from foa_cli.detectors.hands import kinect_joints
+
+    if item.track == "COLOR":
+        img = item.data if isinstance(item.data, np.ndarray) else cv2.imdecode(np.frombuffer(item.data, np.uint8), cv2.IMREAD_COLOR)
+        if img is not None:
+            colour_of[item.stamp_ns] = cv2.cvtColor(img, cv2.COLOR_BGRA2RGB if img.shape[2] == 4 else cv2.COLOR_BGR2RGB)
+        return
+    if registered is None:
+        return
+    near = [s for s in colour_of if abs(s - item.stamp_ns) <= 20_000_000]
+    if not near:
+        return
+    stamp = min(near, key=lambda s: abs(s - item.stamp_ns))
+    rgb = colour_of.pop(stamp)
+    for old in [s for s in colour_of if s < stamp]:
+        del colour_of[old]
+    depth_m = registered.astype(np.float32) / 1000.0
+    markers = []
+    for hand in finder.find(rgb):
+        for joint, p in sorted(kinect_joints(hand, depth_m, cam.k, cam.d).items()):
+            markers.append(joint_marker(stamp, 100 + joint, p, "rgb_camera_link"))
+    if markers:
+        put("/body_tracking_data", "visualization_msgs/MarkerArray", {"markers": markers}, stamp)
+    else:
+        counts["hands: none found"] = counts.get("hands: none found", 0) + 1
 
 
 def _imu(s: ImuSample) -> dict[str, Any]:

@@ -17,6 +17,17 @@ def header(stamp_ns: int, frame_id: str) -> dict[str, Any]:
     return {"stamp": {"sec": stamp_ns // 1_000_000_000, "nanosec": stamp_ns % 1_000_000_000}, "frame_id": frame_id}
 
 
+def joint_marker(stamp_ns: int, ident: int, p: Any, frame_id: str) -> dict[str, Any]:
+    """One body-tracking joint as the Azure Kinect ROS driver publishes it: a sphere marker, id body * 100 + joint."""
+    return {"header": header(stamp_ns, frame_id), "ns": "", "id": ident, "type": 2, "action": 0,
+            "pose": {"position": dict(zip("xyz", map(float, p))), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+            "scale": {"x": 0.05, "y": 0.05, "z": 0.05}, "color": {"r": 0.0, "g": 1.0, "b": 0.0, "a": 1.0},
+            "lifetime": {"sec": 0, "nanosec": 250_000_000}, "frame_locked": False, "points": [], "colors": [],
+            "texture_resource": "", "texture": {"header": header(0, ""), "format": "", "data": b""},
+            "uv_coordinates": [], "text": "", "mesh_resource": "", "mesh_file": {"filename": "", "data": b""},
+            "mesh_use_embedded_materials": False}
+
+
 class RecordingWriter:
     """Writes CDR messages in zstd chunks, profile ros2, as ``ros2 bag record`` does."""
 

@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 
 from foa_cli.geometry import Array, apply, invert, make_transform, matrix_to_quat, rotation_about
-from foa_cli.recording.writer import RecordingWriter, header
+from foa_cli.recording.writer import RecordingWriter, header, joint_marker
 from foa_cli.synth import demo as demo_mod
 from foa_cli.synth import fronts, tracker
 from foa_cli.synth.render import Buffers, Camera, Primitive, draw, empty_buffers, shade
@@ -302,18 +302,8 @@ def _skeleton_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], 
         for body_id, seen in observed:
             local = apply(depth_T_world, seen[i])
             for j, p in enumerate(local):
-                markers.append(_marker(stamp, body_id * 100 + j, p))
+                markers.append(joint_marker(stamp, body_id * 100 + j, p, "depth_camera_link"))
         yield stamp + int(rng.uniform(30e6, 60e6)), "/body_tracking_data", "visualization_msgs/MarkerArray", {"markers": markers}
-
-
-def _marker(stamp: int, ident: int, p: Array) -> dict[str, Any]:
-    return {"header": header(stamp, "depth_camera_link"), "ns": "", "id": ident, "type": 2, "action": 0,
-            "pose": {"position": dict(zip("xyz", map(float, p))), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
-            "scale": {"x": 0.05, "y": 0.05, "z": 0.05}, "color": {"r": 0.0, "g": 1.0, "b": 0.0, "a": 1.0},
-            "lifetime": {"sec": 0, "nanosec": 250_000_000}, "frame_locked": False, "points": [], "colors": [],
-            "texture_resource": "", "texture": {"header": header(0, ""), "format": "", "data": b""},
-            "uv_coordinates": [], "text": "", "mesh_resource": "", "mesh_file": {"filename": "", "data": b""},
-            "mesh_use_embedded_materials": False}
 
 
 def _tf_stream(d: demo_mod.Demo, r: dict[str, Array]) -> Iterator[tuple[int, str, str, dict[str, Any]]]:

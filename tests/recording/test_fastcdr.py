@@ -12,7 +12,7 @@ from mcap_ros2._dynamic import generate_dynamic, serialize_dynamic
 
 from foa_cli.recording import decode, fastcdr
 from foa_cli.recording.msgdefs import msgdef
-from foa_cli.synth.record import _marker
+from foa_cli.recording.writer import joint_marker
 
 HUMBLE = msgdef("visualization_msgs/MarkerArray")
 FOXY = HUMBLE.replace("string texture_resource\nsensor_msgs/CompressedImage texture\nUVCoordinate[] uv_coordinates\n", "") \
@@ -42,7 +42,7 @@ def test_fast_decoder_matches_mcap_ros2(markers: list, kind: str) -> None:  # ty
     encode, generic = _codec(HUMBLE if kind == "humble" else FOXY)
     msgs = []
     for body, joint, x, y, z, action, text, npoints in markers:
-        m = _marker(1_760_000_000_123_456_789 + joint, body * 100 + joint, np.array([x, y, z]))
+        m = joint_marker(1_760_000_000_123_456_789 + joint, body * 100 + joint, np.array([x, y, z]), "depth_camera_link")
         m.update(action=action, text=text, ns=text[::-1], points=[{"x": 1.0, "y": 2.0, "z": 3.0}] * npoints)
         msgs.append(m if kind == "humble" else _foxy(m))
     data = encode({"markers": msgs})
@@ -51,6 +51,6 @@ def test_fast_decoder_matches_mcap_ros2(markers: list, kind: str) -> None:  # ty
 
 def test_truncated_data_raises() -> None:
     encode, _ = _codec(HUMBLE)
-    data = encode({"markers": [_marker(1, 16, np.zeros(3))] * 3})
+    data = encode({"markers": [joint_marker(1, 16, np.zeros(3), "depth_camera_link")] * 3})
     with pytest.raises((ValueError, struct.error)):
         fastcdr.decode_markers(data[: len(data) // 2], "humble")
