@@ -112,18 +112,29 @@ def synth_cmd(
     conditions: Optional[list[Condition]] = typer.Option(None, "--only", help="Only this condition (--dataset; repeatable)."),
     scenarios: Optional[list[Scenario]] = typer.Option(None, "--only-scenario", help="Only this scenario (--dataset; repeatable)."),
     keep: bool = typer.Option(False, "--keep", help="Keep recordings already written with the same seed and options (--dataset)."),
+    fmt: str = typer.Option("mcap", "--format", help="mcap, or k4a-mkv: as the Azure Kinect recorder writes (720P MJPG, NFOV depth)."),
 ) -> None:
     """Write simulated demonstrations with their ground truth beside them."""
     from foa_cli.synth.record import SynthOptions, synthesize
 
     opts = SynthOptions(width, height, rate, skeleton_hz, colour.value, detections, transcript, photos, duration)
+    if fmt not in ("mcap", "k4a-mkv"):
+        raise UsageError(f"foa synth: unknown --format {fmt!r}; use mcap or k4a-mkv")
+    suffix = ".mcap" if fmt == "mcap" else ".mkv"
+    if fmt == "k4a-mkv" and dataset is not None:
+        raise UsageError("foa synth --format k4a-mkv writes one recording: give -o FILE.mkv, not --dataset")
     if dataset is None:
         if output is None:
-            raise UsageError("foa synth: give -o FILE.mcap, or --dataset DIR")
-        if output.suffix != ".mcap":
-            raise UsageError(f"{output}: the output must end in .mcap")
+            raise UsageError(f"foa synth: give -o FILE{suffix}, or --dataset DIR")
+        if output.suffix != suffix:
+            raise UsageError(f"{output}: the output must end in {suffix}")
         _mkdir(output.parent)
-        truth = synthesize(scenario.value, condition.value, seed, output, opts)
+        if fmt == "k4a-mkv":
+            from foa_cli.synth.k4a_mkv import write_k4a_mkv
+
+            truth = write_k4a_mkv(scenario.value, condition.value, seed, output, opts)  # 720P colour, NFOV depth
+        else:
+            truth = synthesize(scenario.value, condition.value, seed, output, opts)
         out.print(f"wrote {output}: {truth['task']}, {truth['hand']} hand, grasp t={truth['grasp']['t']:.2f} s, "
                   f"release t={truth['release']['t']:.2f} s", highlight=False)
         return

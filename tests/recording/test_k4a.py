@@ -162,3 +162,57 @@ def test_bad_recordings_get_one_line(kwargs: dict[str, Any], says: str, tmp_path
     args = {"calibration": _calibration_json(), **kwargs}
     src = make_mkv(tmp_path / "bad.mkv", **args)
     assert says in _one_line(capsys, monkeypatch, src, tmp_path)
+
+
+def test_a_synthesized_k4a_recording_comes_back_where_the_synthesizer_put_it(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """foa synth --format k4a-mkv, foa import, foa select: the depth registered to colour agrees with the
+    synthesizer's own colour-camera depth within 1 cm in at least 99% of the pixels away from depth edges, and the
+    target at rest is placed within 1 cm of where the same pipeline places it from the synthesizer's MCAP, whose
+    depth is rendered in the colour camera (the import adds less than 1 cm)."""
+    from foa_cli.synth import demo as demo_mod
+    from foa_cli.synth import k4a_mkv
+
+    mkv, direct = tmp_path / "k.mkv", tmp_path / "direct.mcap"
+    args = ("--scenario", "pick-place", "--condition", "clean", "--seed", "3", "--width", "1280", "--height", "720",
+            "--photos", "--no-detections", "--colour", "jpeg", "--rate", "2")
+    for fmt, path in (("k4a-mkv", mkv), ("mcap", direct)):
+        code, _, err = run(capsys, monkeypatch, "synth", "--format", fmt, *args, "-o", str(path))
+        assert code == 0, err
+    truth = json.loads((tmp_path / "k.truth.json").read_text())
+    imported = tmp_path / "k.mcap"
+    import_k4a(mkv, imported)
+
+    # the registered depth of the first capture against the synthesizer's noise-free depth in the colour camera
+    container, info = k4a.open_k4a(mkv)
+    first = next(c for c in k4a.captures(container, info) if isinstance(c, k4a.Capture) and c.track == "DEPTH")
+    container.close()
+    assert info.depth is not None
+    reg = k4a.register_depth(first.data, info.depth, info.colour).astype(np.float64) / 1000
+    d = demo_mod.build("pick-place", "clean", 3, True, 0.0, 0.0)
+    colour_cam, _, _ = k4a_mkv.cameras("pick-place", True)
+    buf = k4a_mkv.render(d, colour_cam, 0.0)
+    z = np.where(np.isfinite(buf.t), buf.t * colour_cam.z_per_t, 0.0)
+    gy, gx = np.gradient(np.where(z > 0, z, 5.0))
+    edges = cv2.dilate((np.hypot(gx, gy) > 0.01).astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
+    away = (reg > 0) & (z > 0) & ~edges
+    assert away.mean() > 0.5
+    assert (np.abs(reg - z)[away] <= 0.01).mean() >= 0.99
+
+    # the target at rest, both ways, in the world frame
+    text = "Pick up the red cup and put it down."
+    rest: list[np.ndarray] = []
+    for rec in (imported, direct):
+        for stage in ("parse", "select"):
+            extra = ("--text", text) if stage == "parse" else ("--detector", "ssd-coco")
+            code, _, err = run(capsys, monkeypatch, stage, str(rec), "-o", str(tmp_path / "out"), *extra)
+            assert code == 0, err
+        from foa_cli import artifacts
+
+        a = artifacts.read_npz(tmp_path / "out" / rec.stem / "select.npz")
+        at_rest = a["target_mask"] & (a["t"] < truth["grasp"]["t"] - 0.3)
+        assert at_rest.sum() >= 2
+        rest.append(np.median(a["xyz"][at_rest], axis=0))
+    world_T_colour = np.array(truth["k4a"]["world_T_colour"])
+    via_mkv = world_T_colour[:3, :3] @ rest[0] + world_T_colour[:3, 3]  # the import's frame is the colour camera's
+    assert np.linalg.norm(via_mkv - rest[1]) < 0.01
