@@ -91,7 +91,8 @@ class MediaPipeHands:
     def find(self, rgb: NDArray[np.uint8]) -> list[Hand]:
         """The hands in one RGB image, the most confident of each side only."""
         h, w = rgb.shape[:2]
-        result: Any = self._hands.process(rgb)
+        with _quiet_stderr():
+            result: Any = self._hands.process(rgb)
         best: dict[str, Hand] = {}
         for handed, marks in zip(result.multi_handedness or [], result.multi_hand_landmarks or []):
             c = handed.classification[0]
