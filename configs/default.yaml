@@ -20,6 +20,7 @@ recording:
   handtip_left: 9              # (int) Azure Kinect Body Tracking joint index of HANDTIP_LEFT
   handtip_right: 16            # (int) joint index of HANDTIP_RIGHT
   salvage: false               # (bool) process the readable part of a truncated recording instead of refusing it
+  hands: auto                  # (str) auto: without a skeleton topic, the hands MediaPipe finds in the colour images (lifted with the depth) are the skeleton; mediapipe: always; none: never
 
 parse:
   backend: auto            # (str) auto | stanza | spacy; auto takes stanza where its English models are installed

@@ -50,6 +50,7 @@ class RecordingConfig:
     handtip_left: int
     handtip_right: int
     salvage: bool
+    hands: str
 
 
 @dataclass(frozen=True)
@@ -282,7 +283,8 @@ def _check_ranges(cfg: Config) -> None:
         raise ConfigError("config key recording.skeleton_max_gap_s must be > 0")
     if cfg.parse.backend not in ("auto", "stanza", "spacy"):
         raise ConfigError(f"config key parse.backend: expected auto, stanza or spacy, got {cfg.parse.backend!r}")
-    choices = {"select.measure.detector": (cfg.select.measure.detector, ("auto", "recorded", "ssd-coco", "onnx")),
+    choices = {"recording.hands": (cfg.recording.hands, ("auto", "mediapipe", "none")),
+               "select.measure.detector": (cfg.select.measure.detector, ("auto", "recorded", "ssd-coco", "onnx")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
                "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),
                "detect.contact": (cfg.detect.contact, ("window", "surface", "stillness")),

@@ -16,14 +16,18 @@ import os
 import sys
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from foa_cli.errors import DetectionError
+from foa_cli.errors import DetectionError, RecordingError
 from foa_cli.geometry import Array
+from foa_cli.recording.types import NUM_JOINTS, Skeleton
+
+if TYPE_CHECKING:
+    from foa_cli.recording.reader import Recording
 
 # MediaPipe landmark -> the Azure Kinect Body Tracking joint it stands for, per side (wrist, hand, hand tip, thumb).
 LANDMARKS = {"wrist": 0, "hand": 9, "handtip": 8, "thumb": 4}  # hand: the middle finger's knuckle; tip: the index fingertip
@@ -136,3 +140,35 @@ def kinect_joints(hand: Hand, depth_m: NDArray[np.float32], k: Array, d: Array) 
     names = list(LANDMARKS)
     points = lift(hand.pixels[[LANDMARKS[n] for n in names]], depth_m, k, d)
     return {KINECT_JOINTS[hand.side][n]: p for n, p in zip(names, points) if np.all(np.isfinite(p))}
+
+
+def hands_skeleton(rec: Recording) -> Skeleton:
+    """The skeleton of a recording without a body tracker: the hands MediaPipe finds in its colour frames, lifted
+    with their paired depth, in the environment frame (the Azure Kinect joints of kinect_joints; others NaN).
+
+    A frame without a hand is a gap, interpolated as a tracker's dropout is.
+    """
+    finder = MediaPipeHands()
+    stamps, rows = [], []
+    frames = 0
+    for frame in rec.frames():
+        frames += 1
+        if frame.depth_m is None:
+            continue
+        found: dict[int, Array] = {}
+        for hand in finder.find(np.ascontiguousarray(frame.colour[..., ::-1])):
+            found.update(kinect_joints(hand, frame.depth_m, rec.camera.k, rec.camera.d))
+        if not found:
+            continue
+        env_T_cam = rec.to_env(frame.frame_id, frame.stamp_ns)
+        row = np.full((NUM_JOINTS, 3), np.nan)
+        for j, p in found.items():
+            row[j] = env_T_cam[:3, :3] @ p + env_T_cam[:3, 3]
+        stamps.append(frame.stamp_ns)
+        rows.append(row)
+    finder.close()
+    rec.dropped["frames without a hand (MediaPipe)"] += frames - len(rows)
+    if not rows:
+        raise RecordingError(f"{rec.path}: no skeleton topic, and MediaPipe found no hand with depth in any of its "
+                             f"{frames} colour frames; record the body tracker, or show the hands to the camera")
+    return Skeleton(1, np.array(stamps, dtype=np.int64), np.stack(rows), rec.env_frame)

@@ -247,6 +247,11 @@ class Recording:
     def skeleton(self) -> Skeleton:
         """The followed body's 32 joints over time, in the environment frame (read once)."""
         if self._skeleton is None:
+            if self.cfg.hands == "mediapipe" or (self.cfg.hands == "auto" and not self.has("skeleton")):
+                from foa_cli.detectors.hands import hands_skeleton
+
+                self._skeleton = hands_skeleton(self)
+                return self._skeleton
             self._skeleton = self._read_skeleton()
             if self._small is not None:  # decoded: its raw messages are not needed again
                 self._small.pop(self.topic("skeleton"), None)

@@ -216,3 +216,16 @@ def test_a_synthesized_k4a_recording_comes_back_where_the_synthesizer_put_it(tmp
     world_T_colour = np.array(truth["k4a"]["world_T_colour"])
     via_mkv = world_T_colour[:3, :3] @ rest[0] + world_T_colour[:3, 3]  # the import's frame is the colour camera's
     assert np.linalg.norm(via_mkv - rest[1]) < 0.01
+
+
+@needs_shared
+def test_without_a_skeleton_the_hands_come_from_the_images(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """recording.hands: auto looks for the hands in the colour frames when there is no skeleton topic (the real mug
+    recording shows none, and says so); none asks for the body tracker."""
+    rec = tmp_path / "mug.mcap"
+    import_k4a(MKV, rec, "Pick up the cup.", hands="none")
+    code, _, err = run(capsys, monkeypatch, "run", str(rec), "-o", str(tmp_path / "out"))
+    assert code == 3 and err.count("\n") == 1 and "MediaPipe found no hand with depth in any of its 1 colour frames" in err
+    code, _, err = run(capsys, monkeypatch, "--set", "recording.hands=none", "run", str(rec), "-o", str(tmp_path / "out"))
+    assert code == 3 and "skeleton" in err and "MediaPipe" not in err
