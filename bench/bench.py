@@ -77,10 +77,10 @@ def _stage_times(path: Path, out: Path, detector: str) -> tuple[dict[str, float]
     """Seconds per stage of foa run (parse excluded: it does not depend on the recording's length)."""
     from foa_cli.stages.detect.stage import detect_recording
     from foa_cli.stages.encode.stage import encode_recording
-    from foa_cli.stages.parse.stage import parse_recording
-    from foa_cli.stages.select.stage import select_recording
     from foa_cli.stages.parse.backends import load_backend
     from foa_cli.stages.parse.parser import LanguageParser
+    from foa_cli.stages.parse.stage import parse_recording
+    from foa_cli.stages.select.stage import select_recording
 
     cfg = load_config()
     parse_recording(lambda: LanguageParser(load_backend("spacy"), cfg.parse), "spacy", cfg, path, out, None, force=True)

@@ -7,13 +7,16 @@ runs/ folder for them (select.npz per recording). Prints, per recording, the
 drawn contact, the closing travel, the tip's median signed distance to the
 surface during the hold (s_hold, m) and the grasp's error (s); writes them all.
 """
-import json, sys
+import json
+import sys
 from pathlib import Path
+
 import numpy as np
-from foa_cli.config import load_config
+
 from foa_cli import artifacts
-from foa_cli.recording.reader import Recording
+from foa_cli.config import load_config
 from foa_cli.recording.files import find_recordings, recording_name
+from foa_cli.recording.reader import Recording
 from foa_cli.stages.detect import contact, events
 from foa_cli.stages.detect.locations import locations
 
@@ -30,13 +33,16 @@ def spy(secs, tips, still, dets, loc, grasp, c):
         s = contact.signed_distance(tips[hold], contact.completed_surface(points, cam), cam, c.surface_ray_m)
         spy.last = float(np.nanmedian(s))
     return r
-events.surface_reach = spy
-data = Path(sys.argv[1]); runs = Path(sys.argv[2])
+
+
+events.surface_reach = spy  # measure s_hold where detect computes it, without changing what detect does
+data, runs = Path(sys.argv[1]), Path(sys.argv[2])
 for rec_path in find_recordings(data):
     name = recording_name(rec_path)
     truth = json.loads(rec_path.with_suffix(".truth.json").read_text())
     folder = runs / name
-    if not (folder / "select.npz").exists(): continue
+    if not (folder / "select.npz").exists():
+        continue
     arrays = artifacts.read_npz(folder / "select.npz")
     rec = Recording(rec_path, cfg.recording)
     sk = rec.skeleton()
