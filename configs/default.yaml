@@ -21,6 +21,9 @@ recording:
   handtip_right: 16            # (int) joint index of HANDTIP_RIGHT
   salvage: false               # (bool) process the readable part of a truncated recording instead of refusing it
   hands: auto                  # (str) auto: without a skeleton topic, the hands MediaPipe finds in the colour images (lifted with the depth) are the skeleton; mediapipe: always; none: never
+  hands_min_confidence: 0.5    # (float) MediaPipe Hands' palm detection confidence to take a hand (its own default)
+  hands_window_px: 5           # (int) a landmark's depth is read in this square around its pixel (a fingertip is 10-20 px wide at 1 m, 720p)
+  hands_depth_band_m: 0.02     # (float) of the window's depths, those within this of its nearest tenth are the hand's (a finger is 1-2 cm thick)
 
 parse:
   backend: auto            # (str) auto | stanza | spacy; auto takes stanza where its English models are installed

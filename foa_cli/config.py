@@ -51,6 +51,9 @@ class RecordingConfig:
     handtip_right: int
     salvage: bool
     hands: str
+    hands_min_confidence: float
+    hands_window_px: int
+    hands_depth_band_m: float
 
 
 @dataclass(frozen=True)
@@ -295,12 +298,15 @@ def _check_ranges(cfg: Config) -> None:
     positive: dict[str, float] = {"select.measure.voxel_size_m": cfg.select.measure.voxel_size_m, "detect.max_hand_distance_m": cfg.detect.max_hand_distance_m,
                 "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.measure.depth_band_m": cfg.select.measure.depth_band_m,
                 "select.foa.weak_radius_m": cfg.select.foa.weak_radius_m, "select.foa.weak_gap_s": cfg.select.foa.weak_gap_s}
+    positive["recording.hands_depth_band_m"] = rec.hands_depth_band_m
+    positive["recording.hands_window_px"] = rec.hands_window_px
     for key, number in positive.items():
         if not number > 0:
             raise ConfigError(f"config key {key} must be > 0, got {number}")
     bounded: dict[str, float] = {"detect.existence_threshold": cfg.detect.existence_threshold,
                        "detect.window_fraction": cfg.detect.window_fraction, "select.foa.min_score": cfg.select.foa.min_score,
                        "select.foa.weak_score": cfg.select.foa.weak_score, "select.measure.min_score": cfg.select.measure.min_score, "select.foa.weak_radius_extent": cfg.select.foa.weak_radius_extent}
+    bounded["recording.hands_min_confidence"] = rec.hands_min_confidence
     for key, number in bounded.items():
         if not 0 <= number <= 1:
             raise ConfigError(f"config key {key} must be within 0..1, got {number}")

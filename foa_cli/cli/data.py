@@ -180,6 +180,6 @@ def import_cmd(
 
     if output.suffix != ".mcap":
         raise UsageError(f"{output}: foa import writes an MCAP file; give -o NAME.mcap")
-    counts = import_k4a(recording, output, text, hands)
+    counts = import_k4a(recording, output, text, hands, cfg().recording)
     out.print(f"wrote {output}: " + ", ".join(f"{topic} x{n}" for topic, n in sorted(counts.items())), highlight=False)
 

@@ -135,10 +135,11 @@ def lift(pixels: Array, depth_m: NDArray[np.float32], k: Array, d: Array, window
     return out
 
 
-def kinect_joints(hand: Hand, depth_m: NDArray[np.float32], k: Array, d: Array) -> dict[int, Array]:
+def kinect_joints(hand: Hand, depth_m: NDArray[np.float32], k: Array, d: Array, window: int = 5,
+                  band_m: float = 0.02) -> dict[int, Array]:
     """The hand's Azure Kinect joints (index -> camera-frame point, m) from its landmarks, those with depth."""
     names = list(LANDMARKS)
-    points = lift(hand.pixels[[LANDMARKS[n] for n in names]], depth_m, k, d)
+    points = lift(hand.pixels[[LANDMARKS[n] for n in names]], depth_m, k, d, window, band_m)
     return {KINECT_JOINTS[hand.side][n]: p for n, p in zip(names, points) if np.all(np.isfinite(p))}
 
 
@@ -148,7 +149,8 @@ def hands_skeleton(rec: Recording) -> Skeleton:
 
     A frame without a hand is a gap, interpolated as a tracker's dropout is.
     """
-    finder = MediaPipeHands()
+    cfg = rec.cfg
+    finder = MediaPipeHands(min_confidence=cfg.hands_min_confidence)
     stamps, rows = [], []
     frames = 0
     for frame in rec.frames():
@@ -157,7 +159,8 @@ def hands_skeleton(rec: Recording) -> Skeleton:
             continue
         found: dict[int, Array] = {}
         for hand in finder.find(np.ascontiguousarray(frame.colour[..., ::-1])):
-            found.update(kinect_joints(hand, frame.depth_m, rec.camera.k, rec.camera.d))
+            found.update(kinect_joints(hand, frame.depth_m, rec.camera.k, rec.camera.d, cfg.hands_window_px,
+                                       cfg.hands_depth_band_m))
         if not found:
             continue
         env_T_cam = rec.to_env(frame.frame_id, frame.stamp_ns)

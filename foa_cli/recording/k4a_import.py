@@ -22,6 +22,7 @@ from typing import Any, Optional
 import cv2
 import numpy as np
 
+from foa_cli.config import RecordingConfig, load_config
 from foa_cli.errors import RecordingError
 from foa_cli.geometry import Array, invert, make_transform, matrix_to_quat
 from foa_cli.recording.k4a import CameraCalibration, Capture, ImuSample, captures, open_k4a, register_depth
@@ -63,17 +64,19 @@ def _image(stamp: int, frame_id: str, img: np.ndarray, encoding: str) -> dict[st
             "step": int(img.strides[0]), "data": np.ascontiguousarray(img).tobytes()}
 
 
-def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "none") -> dict[str, int]:
+def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "none",
+               cfg: Optional[RecordingConfig] = None) -> dict[str, int]:
     """Write ``dst`` (MCAP) from the Matroska recording ``src``; the number of messages per topic.
 
     ``hands``: ``mediapipe`` finds the hands in the colour images (frames without a hand are counted as
-    ``hands: none found``), ``none`` writes no skeleton.
+    ``hands: none found``), ``none`` writes no skeleton; ``cfg`` gives the hands' settings (recording.hands_*).
 
     ``dst`` appears whole or not at all: the file is written beside it and renamed.
     """
     if hands not in ("none", "mediapipe"):
         raise RecordingError(f"{src}: unknown --hands {hands!r}; use mediapipe or none")
-    finder = _hand_finder() if hands == "mediapipe" else None
+    settings = cfg or load_config().recording
+    finder = _hand_finder(settings) if hands == "mediapipe" else None
     container, info = open_k4a(src)
     counts: dict[str, int] = {}
     colour_of: dict[int, np.ndarray] = {}  # a colour image waiting for its depth (same capture)
@@ -97,7 +100,7 @@ def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "n
                 else:
                     registered = _frame(put, item, info.colour, info.depth, info.colour_format)
                     if finder is not None:
-                        _hands(put, finder, item, registered, colour_of, info.colour, counts)
+                        _hands(put, finder, item, registered, colour_of, info.colour, counts, settings)
             if first is None:
                 raise RecordingError(f"{src}: no colour, depth or IMU sample in the file; record some frames")
         os.replace(tmp, dst)
@@ -128,14 +131,14 @@ def _frame(put: Any, item: Capture, colour: CameraCalibration, depth: Optional[C
     return None
 
 
-def _hand_finder() -> Any:
+def _hand_finder(cfg: RecordingConfig) -> Any:
     from foa_cli.detectors.hands import MediaPipeHands
 
-    return MediaPipeHands()
+    return MediaPipeHands(min_confidence=cfg.hands_min_confidence)
 
 
 def _hands(put: Any, finder: Any, item: Capture, registered: Optional[np.ndarray], colour_of: dict[int, np.ndarray],
-           cam: CameraCalibration, counts: dict[str, int]) -> None:
+           cam: CameraCalibration, counts: dict[str, int], cfg: RecordingConfig) -> None:
     """/body_tracking_data for a capture once both its colour image and its registered depth are read."""
     from foa_cli.detectors.hands import kinect_joints
 
@@ -156,7 +159,7 @@ def _hands(put: Any, finder: Any, item: Capture, registered: Optional[np.ndarray
     depth_m = registered.astype(np.float32) / 1000.0
     markers = []
     for hand in finder.find(rgb):
-        for joint, p in sorted(kinect_joints(hand, depth_m, cam.k, cam.d).items()):
+        for joint, p in sorted(kinect_joints(hand, depth_m, cam.k, cam.d, cfg.hands_window_px, cfg.hands_depth_band_m).items()):
             markers.append(joint_marker(stamp, 100 + joint, p, "rgb_camera_link"))
     if markers:
         put("/body_tracking_data", "visualization_msgs/MarkerArray", {"markers": markers}, stamp)

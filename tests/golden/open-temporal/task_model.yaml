@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 1ce60c528df0bea7
+inputs_sha256: 45da3e077cdcab4e
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
