@@ -23,7 +23,7 @@ import cv2
 import numpy as np
 
 from foa_cli.config import RecordingConfig, load_config
-from foa_cli.errors import RecordingError
+from foa_cli.errors import ArtifactError, RecordingError
 from foa_cli.geometry import Array, invert, make_transform, matrix_to_quat
 from foa_cli.recording.k4a import CameraCalibration, Capture, ImuSample, captures, open_k4a, register_depth
 from foa_cli.recording.writer import RecordingWriter, header, joint_marker
@@ -59,9 +59,10 @@ def static_transforms(colour: CameraCalibration, stamp: int) -> dict[str, Any]:
 
 
 def _image(stamp: int, frame_id: str, img: np.ndarray, encoding: str) -> dict[str, Any]:
+    img = np.ascontiguousarray(img)
     h, w = img.shape[:2]
     return {"header": header(stamp, frame_id), "height": h, "width": w, "encoding": encoding, "is_bigendian": 0,
-            "step": int(img.strides[0]), "data": np.ascontiguousarray(img).tobytes()}
+            "step": int(img.strides[0]), "data": img.tobytes()}
 
 
 def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "none",
@@ -80,10 +81,17 @@ def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "n
     container, info = open_k4a(src)
     counts: dict[str, int] = {}
     colour_of: dict[int, np.ndarray] = {}  # a colour image waiting for its depth (same capture)
+    import av
+
     tmp = dst.with_name(f".{dst.name}.part")
     try:
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        with container, RecordingWriter(tmp) as writer:
+        try:
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            writer_cm = RecordingWriter(tmp)
+        except OSError as err:
+            container.close()
+            raise ArtifactError(f"{dst}: cannot write there ({err.strerror}); choose another -o") from None
+        with container, writer_cm as writer:
             def put(topic: str, msg_type: str, msg: dict[str, Any], stamp: int) -> None:
                 writer.write(topic, msg_type, msg, stamp)
                 counts[topic] = counts.get(topic, 0) + 1
@@ -103,7 +111,15 @@ def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "n
                         _hands(put, finder, item, registered, colour_of, info.colour, counts, settings)
             if first is None:
                 raise RecordingError(f"{src}: no colour, depth or IMU sample in the file; record some frames")
+            colour_n = counts.get("/rgb/camera_info", 0)
+            depth_n = counts.get("/depth/image_raw", 0)
+            if info.depth is not None and (depth_n == 0 or abs(colour_n - depth_n) > 2):
+                raise RecordingError(f"{src}: {colour_n} colour frames but {depth_n} depth frames could be read; the file "
+                                     "ends early or is damaged: record it again")
         os.replace(tmp, dst)
+    except av.error.FFmpegError as err:
+        tmp.unlink(missing_ok=True)
+        raise RecordingError(f"{src}: damaged, it cannot be read past a point ({err}); record it again") from err
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

@@ -229,3 +229,13 @@ def test_without_a_skeleton_the_hands_come_from_the_images(tmp_path: Path, capsy
     assert code == 3 and err.count("\n") == 1 and "MediaPipe found no hand with depth in any of its 1 colour frames" in err
     code, _, err = run(capsys, monkeypatch, "--set", "recording.hands=none", "run", str(rec), "-o", str(tmp_path / "out"))
     assert code == 3 and "skeleton" in err and "MediaPipe" not in err
+
+
+@needs_shared
+def test_a_recording_cut_short_gets_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    cut = tmp_path / "cut.mkv"
+    cut.write_bytes(MKV.read_bytes()[:400_000])  # the header and calibration, and part of the first capture
+    code, _, err = run(capsys, monkeypatch, "import", str(cut), "-o", str(tmp_path / "x.mcap"))
+    assert code == 3 and err.count("\n") == 1 and str(cut) in err and "1 colour frames but 0 depth frames" in err
+    assert not (tmp_path / "x.mcap").exists() and not list(tmp_path.glob(".*.part"))
