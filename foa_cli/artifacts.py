@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -90,7 +91,6 @@ def _check_schema(path: Path, found: str, schema: str) -> None:
 def write_npz(path: Path, arrays: dict[str, Any]) -> None:
     """A deterministic .npz (fixed zip timestamps), written atomically."""
     import io
-    import zipfile
 
     import numpy as np
 
@@ -114,7 +114,7 @@ def read_npz(path: Path, schema: str = "") -> dict[str, Any]:
             arrays = {k: data[k] for k in data.files}
     except FileNotFoundError:
         raise ArtifactError(f"{path}: missing; run the stage that writes it first (or foa run)") from None
-    except (OSError, ValueError, zipfile_error()) as err:
+    except (OSError, ValueError, zipfile.BadZipFile) as err:
         raise ArtifactError(f"{path}: not a readable .npz ({err}); delete it and rerun the stage") from err
     if schema:
         try:
@@ -129,12 +129,6 @@ def npz_meta(arrays: dict[str, Any]) -> dict[str, Any]:
     """The metadata of an .npz artifact read with :func:`read_npz` (schema, foa version, inputs hash...)."""
     meta = json.loads(str(arrays["meta"]))
     return meta if isinstance(meta, dict) else {}
-
-
-def zipfile_error() -> type[Exception]:
-    import zipfile
-
-    return zipfile.BadZipFile
 
 
 def digest(*parts: Any) -> str:

@@ -10,7 +10,9 @@ import pytest
 from foa_cli.config import Config
 from foa_cli.stages.detect.events import Candidate, candidates, choose, smooth_existence
 from foa_cli.stages.detect.locations import Locations
-from foa_cli.stages.encode.templates import fit_circle, task_group, waypoints
+from foa_cli.stages.encode.model import task_group
+from foa_cli.stages.encode.templates import fit_circle, waypoints
+from foa_cli.stages.parse.parser import Target, TaskCandidate
 
 S = 1_000_000_000
 
@@ -128,9 +130,9 @@ def test_waypoints_are_spaced_and_keep_the_ends() -> None:
 
 
 def test_task_groups_merge_verbs_of_one_task() -> None:
-    cup = {"name": "cup", "attributes": {}}
-    groups = task_group([{"verb": "pick", "object": cup, "type": "pick-place"}, {"verb": "place", "object": cup, "type": "pick-place"}])
-    assert [(g["type"], g["verbs"]) for g in groups] == [("pick-place", ["pick", "place"])]
+    cup = Target("cup")
+    groups = task_group([TaskCandidate("pick", cup, "pick-place"), TaskCandidate("place", cup, "pick-place")])
+    assert [(g.type, list(g.verbs)) for g in groups] == [("pick-place", ["pick", "place"])]
 
 
 def _reach_scene(overshoot: float) -> tuple[Locations, np.ndarray, np.ndarray, dict[str, np.ndarray], float, float]:

@@ -24,38 +24,30 @@ import numpy as np
 
 from foa_cli.config import RecordingConfig, load_config
 from foa_cli.errors import ArtifactError, RecordingError
-from foa_cli.geometry import Array, invert, make_transform, matrix_to_quat
+from foa_cli.geometry import invert, make_transform, matrix_to_quat
 from foa_cli.recording.k4a import CameraCalibration, Capture, ImuSample, captures, open_k4a, register_depth
-from foa_cli.recording.writer import RecordingWriter, header, joint_marker
-
-# camera_base (x forward, y left, z up) to an optical frame (z forward, x right, y down)
-OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
-
-
-def camera_info(cam: CameraCalibration, stamp_ns: int, frame_id: str) -> dict[str, Any]:
-    """sensor_msgs/CameraInfo of a camera at its mode (rational_polynomial: k1, k2, p1, p2, k3, k4, k5, k6)."""
-    k = cam.k
-    return {"header": header(stamp_ns, frame_id), "height": cam.height, "width": cam.width,
-            "distortion_model": "rational_polynomial", "d": [float(x) for x in cam.d], "k": [float(x) for x in k.ravel()],
-            "r": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
-            "p": [float(k[0, 0]), 0.0, float(k[0, 2]), 0.0, 0.0, float(k[1, 1]), float(k[1, 2]), 0.0, 0.0, 0.0, 1.0, 0.0],
-            "binning_x": 0, "binning_y": 0, "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
+from foa_cli.recording.writer import (
+    BASE_R_OPTICAL,
+    RecordingWriter,
+    camera_info,
+    header,
+    joint_marker,
+    transform_stamped,
+)
 
 
-def _tf(parent: str, child: str, t: Array, stamp: int) -> dict[str, Any]:
-    q = matrix_to_quat(t[:3, :3])
-    return {"header": header(stamp, parent), "child_frame_id": child,
-            "transform": {"translation": dict(zip("xyz", map(float, t[:3, 3]))), "rotation": dict(zip("xyzw", map(float, q)))}}
+def _camera_info(cam: CameraCalibration, stamp_ns: int, frame_id: str) -> dict[str, Any]:
+    return camera_info(cam.width, cam.height, cam.k, cam.d, stamp_ns, frame_id)
 
 
 def static_transforms(colour: CameraCalibration, stamp: int) -> dict[str, Any]:
     """/tf_static: camera_base at the depth camera (its optical axis forward), and the colour camera from the calibration."""
-    base_T_depth = make_transform(np.zeros(3), matrix_to_quat(OPTICAL))
+    base_T_depth = make_transform(np.zeros(3), matrix_to_quat(BASE_R_OPTICAL))
     depth_T_colour_inv = np.eye(4)
     depth_T_colour_inv[:3, :3], depth_T_colour_inv[:3, 3] = colour.depth_R, colour.depth_t  # x_colour = R x_depth + t
     base_T_colour = base_T_depth @ invert(depth_T_colour_inv)
-    return {"transforms": [_tf("camera_base", "depth_camera_link", base_T_depth, stamp),
-                           _tf("camera_base", "rgb_camera_link", base_T_colour, stamp)]}
+    return {"transforms": [transform_stamped("camera_base", "depth_camera_link", base_T_depth, stamp),
+                           transform_stamped("camera_base", "rgb_camera_link", base_T_colour, stamp)]}
 
 
 def _image(stamp: int, frame_id: str, img: np.ndarray, encoding: str) -> dict[str, Any]:
@@ -131,17 +123,17 @@ def _frame(put: Any, item: Capture, colour: CameraCalibration, depth: Optional[C
     """Write one capture's colour or depth messages; the registered depth (mm) of a depth capture."""
     stamp = item.stamp_ns
     if item.track == "COLOR":
-        put("/rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(colour, stamp, "rgb_camera_link"), stamp)
+        put("/rgb/camera_info", "sensor_msgs/CameraInfo", _camera_info(colour, stamp, "rgb_camera_link"), stamp)
         if fmt == "MJPG":
             put("/rgb/image_raw/compressed", "sensor_msgs/CompressedImage",
                 {"header": header(stamp, "rgb_camera_link"), "format": "jpeg", "data": item.data}, stamp)
         else:
             put("/rgb/image_raw", "sensor_msgs/Image", _image(stamp, "rgb_camera_link", item.data, "bgra8"), stamp)
     elif item.track == "DEPTH" and depth is not None:
-        put("/depth/camera_info", "sensor_msgs/CameraInfo", camera_info(depth, stamp, "depth_camera_link"), stamp)
+        put("/depth/camera_info", "sensor_msgs/CameraInfo", _camera_info(depth, stamp, "depth_camera_link"), stamp)
         put("/depth/image_raw", "sensor_msgs/Image", _image(stamp, "depth_camera_link", item.data, "16UC1"), stamp)
         registered = register_depth(item.data, depth, colour)
-        put("/depth_to_rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(colour, stamp, "rgb_camera_link"), stamp)
+        put("/depth_to_rgb/camera_info", "sensor_msgs/CameraInfo", _camera_info(colour, stamp, "rgb_camera_link"), stamp)
         put("/depth_to_rgb/image_raw", "sensor_msgs/Image", _image(stamp, "rgb_camera_link", registered, "16UC1"), stamp)
         return registered
     return None

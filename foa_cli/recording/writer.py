@@ -6,15 +6,37 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, Optional
 
+import numpy as np
 from mcap.writer import CompressionType
 from mcap_ros2.writer import Writer
 
+from foa_cli.geometry import matrix_to_quat
 from foa_cli.recording.msgdefs import msgdef, schema_name
 
 
 def header(stamp_ns: int, frame_id: str) -> dict[str, Any]:
     """A std_msgs/Header dict."""
     return {"stamp": {"sec": stamp_ns // 1_000_000_000, "nanosec": stamp_ns % 1_000_000_000}, "frame_id": frame_id}
+
+
+# camera_base (x forward, y left, z up) to an optical frame (z forward, x right, y down), as the driver's frames are
+BASE_R_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+
+def transform_stamped(parent: str, child: str, t: Any, stamp_ns: int) -> dict[str, Any]:
+    """A geometry_msgs/TransformStamped dict: ``t`` (4 x 4) is parent_T_child."""
+    q = matrix_to_quat(t[:3, :3])
+    return {"header": header(stamp_ns, parent), "child_frame_id": child,
+            "transform": {"translation": dict(zip("xyz", map(float, t[:3, 3]))), "rotation": dict(zip("xyzw", map(float, q)))}}
+
+
+def camera_info(width: int, height: int, k: Any, d: Any, stamp_ns: int, frame_id: str) -> dict[str, Any]:
+    """A sensor_msgs/CameraInfo dict, rational_polynomial distortion (k1, k2, p1, p2, k3, k4, k5, k6), unrectified."""
+    return {"header": header(stamp_ns, frame_id), "height": height, "width": width,
+            "distortion_model": "rational_polynomial", "d": [float(x) for x in d], "k": [float(x) for x in np.ravel(k)],
+            "r": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+            "p": [float(k[0, 0]), 0.0, float(k[0, 2]), 0.0, 0.0, float(k[1, 1]), float(k[1, 2]), 0.0, 0.0, 0.0, 1.0, 0.0],
+            "binning_x": 0, "binning_y": 0, "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
 
 
 def joint_marker(stamp_ns: int, ident: int, p: Any, frame_id: str) -> dict[str, Any]:

@@ -27,10 +27,10 @@ from foa_cli.synth import demo as demo_mod
 from foa_cli.synth.record import (
     BASE_NS,
     SynthOptions,
-    _dynamic_prims,
-    _paste_photos,
-    _static_scene,
+    dynamic_prims,
+    paste_photos,
     rig,
+    static_scene,
     truth,
     view_of,
 )
@@ -83,7 +83,7 @@ def cameras(scenario: str, photos: bool) -> tuple[Camera, Camera, Array]:
 def render(d: demo_mod.Demo, cam: Camera, t: float) -> Buffers:
     """The scene at ``t`` through ``cam``: ray distance, normal, albedo and object id of every pixel."""
     buf = empty_buffers(cam)
-    for prim in _static_scene(d) + _dynamic_prims(d, t):
+    for prim in static_scene(d) + dynamic_prims(d, t):
         draw(cam, buf, prim)
     return buf
 
@@ -114,7 +114,7 @@ def write_k4a_mkv(scenario: str, condition: str, seed: int, out: Path, opts: Syn
                 buf = render(d, colour_cam, t)
                 bgr, _ = shade(colour_cam, buf, rng)
                 if opts.photos:
-                    _paste_photos(bgr, colour_cam, buf, d, t)
+                    paste_photos(bgr, colour_cam, buf, d, t)
                 frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(bgr[..., ::-1]), format="rgb24")
                 frame.pts = i
                 for p in colour.encode(frame):

@@ -20,13 +20,19 @@ import cv2
 import numpy as np
 
 from foa_cli.geometry import Array, apply, invert, make_transform, matrix_to_quat, rotation_about
-from foa_cli.recording.writer import RecordingWriter, header, joint_marker
+from foa_cli.recording.writer import (
+    BASE_R_OPTICAL,
+    RecordingWriter,
+    camera_info,
+    header,
+    joint_marker,
+    transform_stamped,
+)
 from foa_cli.synth import demo as demo_mod
 from foa_cli.synth import fronts, tracker
 from foa_cli.synth.render import Buffers, Camera, Primitive, draw, empty_buffers, shade
 
 BASE_NS = 1_760_000_000_000_000_000
-OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])  # camera_base_R_optical
 PERSON_ID, BYSTANDER_ID, TABLE_ID = 90, 91, 99
 FALSE_POSITIVE_CLASSES = ("dining table", "cup", "bowl", "bottle", "book", "cell phone", "kite", "sports ball")
 
@@ -68,23 +74,16 @@ def rig(width: int, height: int, view: str = "table") -> dict[str, Array]:
     position, pitch, yaw = VIEWS[view]
     turn = rotation_about(np.array([0, 0, 1.0]), np.deg2rad(yaw)) @ rotation_about(np.array([0, 1.0, 0]), np.deg2rad(pitch))
     world_T_base = make_transform(np.array(position), matrix_to_quat(turn))
-    base_T_rgb = make_transform(np.array([0.0, -0.032, 0.001]), matrix_to_quat(OPTICAL))
+    base_T_rgb = make_transform(np.array([0.0, -0.032, 0.001]), matrix_to_quat(BASE_R_OPTICAL))
     tilt = rotation_about(np.array([1.0, 0, 0]), np.deg2rad(-6.0))
-    base_T_depth = make_transform(np.array([0.0, 0.0, 0.0]), matrix_to_quat(OPTICAL @ tilt))
+    base_T_depth = make_transform(np.array([0.0, 0.0, 0.0]), matrix_to_quat(BASE_R_OPTICAL @ tilt))
     f = 0.47 * width
     k = np.array([[f, 0, width / 2 + 1.3], [0, f, height / 2 - 2.1], [0, 0, 1]])
     d = np.array([0.08, -0.04, 0.0004, -0.0003, 0.005, 0.0, 0.0, 0.0])
     return {"world_T_base": world_T_base, "base_T_rgb": base_T_rgb, "base_T_depth": base_T_depth, "k": k, "d": d}
 
 
-def _tf(parent: str, child: str, t: Array, stamp: int) -> dict[str, Any]:
-    q = matrix_to_quat(t[:3, :3])
-    return {"header": header(stamp, parent), "child_frame_id": child,
-            "transform": {"translation": dict(zip("xyz", map(float, t[:3, 3]))),
-                          "rotation": dict(zip("xyzw", map(float, q)))}}
-
-
-def _static_scene(d: demo_mod.Demo) -> list[Primitive]:
+def static_scene(d: demo_mod.Demo) -> list[Primitive]:
     prims = [
         Primitive("plane", np.array([0, 0, 0.0]), np.array([0, 0, 1.0]), np.array([70, 80, 90.0])),
         Primitive("plane", np.array([3.2, 0, 0]), np.array([-1.0, 0, 0]), np.array(d.wall, dtype=np.float64)),
@@ -166,25 +165,21 @@ def _camera_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], se
     world_T_rgb = r["world_T_base"] @ r["base_T_rgb"]
     cam = Camera(opts.width, opts.height, r["k"], r["d"], world_T_rgb)
     static = empty_buffers(cam)
-    for prim in _static_scene(d):
+    for prim in static_scene(d):
         draw(cam, static, prim)
-    info = {"height": opts.height, "width": opts.width, "distortion_model": "rational_polynomial",
-            "d": [float(x) for x in r["d"]], "k": [float(x) for x in r["k"].ravel()],
-            "r": [1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0],
-            "p": [float(r["k"][0, 0]), 0.0, float(r["k"][0, 2]), 0.0, 0.0, float(r["k"][1, 1]), float(r["k"][1, 2]), 0.0, 0.0, 0.0, 1.0, 0.0],
-            "binning_x": 0, "binning_y": 0, "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
     n = int(d.duration * opts.rate_hz)
     for i in range(n + 1):
         t = i / opts.rate_hz
         stamp = BASE_NS + int(round(t * 1e9))
         buf = static.copy()
-        for prim in _dynamic_prims(d, t):
+        for prim in dynamic_prims(d, t):
             draw(cam, buf, prim)
         colour, depth = shade(cam, buf, rng)
         if opts.photos:
-            _paste_photos(colour, cam, buf, d, t)
+            paste_photos(colour, cam, buf, d, t)
         log = stamp + int(rng.uniform(25e6, 45e6))
-        yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", dict(info, header=header(stamp, "rgb_camera_link"))
+        yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(opts.width, opts.height, r["k"], r["d"], stamp,
+                                                                             "rgb_camera_link")
         yield log, *_colour_msg(colour, stamp, opts)
         yield log + 2_000_000, "/depth_to_rgb/image_raw", "sensor_msgs/Image", {
             "header": header(stamp + 1_000, "rgb_camera_link"), "height": opts.height, "width": opts.width,
@@ -203,7 +198,7 @@ def _sprite(klass: str) -> np.ndarray:
     return _SPRITES[klass]
 
 
-def _paste_photos(colour: np.ndarray, cam: Camera, buf: Buffers, d: demo_mod.Demo, t: float) -> None:
+def paste_photos(colour: np.ndarray, cam: Camera, buf: Buffers, d: demo_mod.Demo, t: float) -> None:
     """Draw each photographed object's picture over its silhouette, behind whatever is nearer."""
     for obj in d.objects:
         if obj.class_id not in demo_mod.PHOTO_KINDS:
@@ -242,7 +237,7 @@ def _colour_msg(colour: np.ndarray, stamp: int, opts: SynthOptions) -> tuple[str
         "encoding": "bgra8", "is_bigendian": 0, "step": opts.width * 4, "data": bgra.tobytes()}
 
 
-def _dynamic_prims(d: demo_mod.Demo, t: float) -> list[Primitive]:
+def dynamic_prims(d: demo_mod.Demo, t: float) -> list[Primitive]:
     prims = _person_prims(demo_mod.body_joints(d.person, _tips(d, t)), d.shirt, PERSON_ID)
     if d.bystander is not None:
         prims += _person_prims(_bystander_joints(d.bystander, t), (80, 80, 80), BYSTANDER_ID)
@@ -308,11 +303,11 @@ def _skeleton_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], 
 
 def _tf_stream(d: demo_mod.Demo, r: dict[str, Array]) -> Iterator[tuple[int, str, str, dict[str, Any]]]:
     yield BASE_NS, "/tf_static", "tf2_msgs/TFMessage", {"transforms": [
-        _tf("camera_base", "rgb_camera_link", r["base_T_rgb"], BASE_NS),
-        _tf("camera_base", "depth_camera_link", r["base_T_depth"], BASE_NS)]}
+        transform_stamped("camera_base", "rgb_camera_link", r["base_T_rgb"], BASE_NS),
+        transform_stamped("camera_base", "depth_camera_link", r["base_T_depth"], BASE_NS)]}
     for i in range(int(d.duration * 10) + 1):
         stamp = BASE_NS + i * 100_000_000
-        yield stamp + 1_000_000, "/tf", "tf2_msgs/TFMessage", {"transforms": [_tf("world", "camera_base", r["world_T_base"], stamp)]}
+        yield stamp + 1_000_000, "/tf", "tf2_msgs/TFMessage", {"transforms": [transform_stamped("world", "camera_base", r["world_T_base"], stamp)]}
 
 
 def _transcript_stream(d: demo_mod.Demo) -> Iterator[tuple[int, str, str, dict[str, Any]]]:

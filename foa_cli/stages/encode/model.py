@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
@@ -9,8 +11,8 @@ from foa_cli import __version__
 from foa_cli.config import EncodeConfig
 from foa_cli.geometry import Array
 from foa_cli.stages.detect.stage import Detected, Event
-from foa_cli.stages.encode.templates import position_parameters, task_group
-from foa_cli.stages.parse.parser import ParseResult, Target
+from foa_cli.stages.encode.templates import position_parameters
+from foa_cli.stages.parse.parser import ParseResult, Target, TaskCandidate
 
 
 @dataclass(frozen=True)
@@ -87,17 +89,26 @@ class TaskModel:
                    tuple(Task.from_doc(t) for t in d["tasks"]), str(d.get("foa_version", "")))
 
 
+def task_group(candidates: Sequence[TaskCandidate]) -> list[Task]:
+    """Consecutive task candidates of one type and object form one task (not yet filled)."""
+    tasks: list[Task] = []
+    for c in candidates:
+        last = tasks[-1] if tasks else None
+        if last is not None and last.type == c.type and (last.object and last.object.name) == (c.object and c.object.name):
+            tasks[-1] = dataclasses.replace(last, verbs=(*last.verbs, c.verb))
+        else:
+            tasks.append(Task(c.type, (c.verb,), c.object))
+    return tasks
+
+
 def encode(parsed: ParseResult, detected: Detected, grasp: Event, release: Event, hand_path: Array, cfg: EncodeConfig,
            inputs_sha256: str) -> TaskModel:
     """The task model: the parse's task candidates grouped into tasks; the first task on the target is filled with the
     grasp-release FoA and the hand's path between grasp and release (env frame, m)."""
     tasks: list[Task] = []
-    candidates = [{"verb": t.verb, "object": t.object.to_dict() if t.object else None, "type": t.type} for t in parsed.tasks]
-    for group in task_group(candidates):
-        obj = Target.from_dict(group["object"]) if group["object"] else None
-        task = Task(group["type"], tuple(group["verbs"]), obj)
-        if obj is not None and obj.name == detected.target.name and not any(t.grasp for t in tasks):
-            task = Task(task.type, task.verbs, obj, grasp.hand, Where.of(grasp), Where.of(release),
-                        position_parameters(group["type"], hand_path, cfg.waypoint_spacing_m))
+    for task in task_group(parsed.tasks):
+        if task.object is not None and task.object.name == detected.target.name and not any(t.grasp for t in tasks):
+            task = dataclasses.replace(task, hand=grasp.hand, grasp=Where.of(grasp), release=Where.of(release),
+                                       parameters=position_parameters(task.type, hand_path, cfg.waypoint_spacing_m))
         tasks.append(task)
     return TaskModel(inputs_sha256, detected.recording, parsed.text, detected.frame, tuple(tasks))

@@ -79,18 +79,6 @@ def _r(x: Any, nd: int = 4) -> Any:
     return round(float(x), nd)
 
 
-def task_group(verbs: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Consecutive task candidates of one type and object form one task."""
-    groups: list[dict[str, Any]] = []
-    for cand in verbs:
-        key = (cand["type"], (cand.get("object") or {}).get("name"))
-        if groups and groups[-1]["key"] == key:
-            groups[-1]["verbs"].append(cand["verb"])
-        else:
-            groups.append({"key": key, "type": cand["type"], "verbs": [cand["verb"]], "object": cand.get("object")})
-    return groups
-
-
 def position_parameters(task_type: str, path: Array, spacing: float) -> dict[str, Any]:
     """The task template's position parameters from the hand path between grasp and release."""
     if task_type == "pick-place":
