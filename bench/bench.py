@@ -145,6 +145,9 @@ def main() -> None:
             b1, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "b1"), "--jobs", "1", "--force"])
             b2, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "b2"), "--jobs", "2", "--force"])
             results["batch"] = {"jobs1_s": b1, "jobs2_s": b2, "speedup": b1 / b2}
+            # The same batch as Ray tasks on a local instance of this machine's CPUs (its start-up included).
+            br, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "br"), "--executor", "ray", "--force"])
+            results["batch"].update({"ray_s": br, "ray_speedup": b1 / br})
     _save(results)
     _report(results)
 
@@ -176,6 +179,9 @@ def _report(r: dict[str, Any]) -> None:
     table.add_row("peak RSS, 5 min / 1 min (x)", "", f"{r['memory_5min_vs_1min']:.2f}", "<= 1.2")
     if "batch" in r:
         table.add_row("batch of 8, JOBS=2 vs JOBS=1 (x)", f"{r['batch']['speedup']:.2f}", "", ">= 1.7")
+        if "ray_speedup" in r["batch"]:
+            table.add_row("batch of 8, --executor ray (2 CPUs) vs JOBS=1 (x)", f"{r['batch']['ray_speedup']:.2f}", "",
+                          ">= 1.6")
     console.print(table)
 
 

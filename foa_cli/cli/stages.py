@@ -161,43 +161,52 @@ def run_cmd(
               highlight=False)
 
 
+class ExecutorName(str, Enum):
+    local = "local"
+    ray = "ray"
+
+
 @app.command("batch")
 def batch_cmd(
     data: Path = typer.Argument(..., help="A folder: every .mcap file and rosbag2 folder under it is run."),
     output: Path = OUT_OPT,
-    jobs: int = typer.Option(1, "--jobs", "-j", min=1, help="Recordings run in parallel."),
+    jobs: int = typer.Option(1, "--jobs", "-j", min=1, help="Recordings run in parallel (--executor local)."),
+    executor: ExecutorName = typer.Option(ExecutorName.local, "--executor",
+                                          help="local: processes on this machine; ray: one Ray task per recording."),
+    address: Optional[str] = typer.Option(None, "--address", help="The Ray cluster (HEAD:6379); none starts a "
+                                          "local instance. Recordings and OUT must be on storage every node sees."),
+    retries: int = typer.Option(2, "--retries", min=0, help="Times Ray retries a task whose worker died."),
     detector: Optional[DetectorName] = DETECTOR_OPT,
     force: bool = FORCE_OPT,
 ) -> None:
     """foa run on every recording under DATA, in parallel; a failure does not stop the rest."""
-    import subprocess
     import time
-    from concurrent.futures import ThreadPoolExecutor
 
+    from foa_cli.pipeline import batch
     from foa_cli.recording.files import find_recordings
 
     recordings = find_recordings(data)
     if not recordings:
         raise UsageError(f"{data}: no .mcap file or rosbag2 folder under it")
-    extra = (["--detector", detector.value] if detector else []) + (["--force"] if force else [])
-    opts = ([f"--config={_state['config']}"] if _state["config"] else []) + [f"--set={s}" for s in _state["set"]]
-
-    def one(rec: Path) -> tuple[Path, int, str, float]:
-        t0 = time.perf_counter()
-        proc = subprocess.run([sys.executable, "-m", "foa_cli", *opts, "run", str(rec), "-o", str(output), *extra],
-                              capture_output=True, text=True)
-        lines = (proc.stderr or proc.stdout).strip().splitlines()
-        return rec, proc.returncode, lines[-1] if lines else "", time.perf_counter() - t0
-
+    if address and executor is not ExecutorName.ray:
+        raise UsageError("--address is for --executor ray")
+    command = batch.Command(
+        global_opts=tuple(([f"--config={_state['config']}"] if _state["config"] else []) + [f"--set={s}" for s in _state["set"]]),
+        run_opts=tuple((["--detector", detector.value] if detector else []) + (["--force"] if force else [])))
     t0 = time.perf_counter()
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
-        results = list(pool.map(one, recordings))
-    failed = [r for r in results if r[1] != 0]
-    table = Table(title=f"foa batch: {len(results) - len(failed)} of {len(results)} ok in {time.perf_counter() - t0:.1f} s (jobs {jobs})")
-    for col in ("recording", "exit", "s", "result"):
+    if executor is ExecutorName.ray:
+        results = batch.run_ray(recordings, output, command, address, retries)
+        how = f"ray{' ' + address if address else ', local instance'}"
+    else:
+        results = batch.run_local(recordings, output, command, jobs)
+        how = f"jobs {jobs}"
+    failed = [r for r in results if r.code != 0]
+    table = Table(title=f"foa batch: {len(results) - len(failed)} of {len(results)} ok in {time.perf_counter() - t0:.1f} s ({how})")
+    table.add_column("recording", no_wrap=True)
+    for col in ("exit", "s", "result"):
         table.add_column(col)
-    for rec, code, line, secs in results:
-        table.add_row(str(rec), str(code), f"{secs:.1f}", "ok" if code == 0 else line)
+    for r in results:
+        table.add_row(str(r.recording), str(r.code), f"{r.seconds:.1f}", "ok" if r.code == 0 else r.line)
     out.print(table)
     if failed:
         raise typer.Exit(1)
