@@ -161,10 +161,11 @@ def _report(r: dict[str, Any]) -> None:
     table = Table(title=f"foa bench: {r['machine']}")
     for col in ("figure", "1 min", "5 min", "aim"):
         table.add_column(col, justify="right" if col != "figure" else "left")
-    a, b = r["1 min"], r["5 min"]
+    a, b = r.get("1 min", {}), r.get("5 min", {})
 
     def row(name: str, key: str, fmt: str, aim: str = "") -> None:
-        table.add_row(name, format(a[key], fmt), format(b[key], fmt), aim)
+        if key in a and key in b:
+            table.add_row(name, format(a[key], fmt), format(b[key], fmt), aim)
 
     row("read + decode colour and depth (frames/s)", "read_fps", ".1f")
     row("read overhead vs bare mcap streaming (x)", "read_overhead", ".2f", "<= 1.5")
@@ -176,7 +177,8 @@ def _report(r: dict[str, Any]) -> None:
         table.add_row("select with ssd-coco, 960x540 photographs (frames/s)", f"{r['ssd']['select_fps']:.1f}", "", "")
         table.add_row("speed vs real time, ssd-coco (x)", f"{r['ssd']['speed_vs_real_time']:.1f}", "", ">= 2")
     row("foa run peak RSS (MB)", "run_peak_rss_mb", ".0f", "< 1024")
-    table.add_row("peak RSS, 5 min / 1 min (x)", "", f"{r['memory_5min_vs_1min']:.2f}", "<= 1.2")
+    if "memory_5min_vs_1min" in r:
+        table.add_row("peak RSS, 5 min / 1 min (x)", "", f"{r['memory_5min_vs_1min']:.2f}", "<= 1.2")
     if "batch" in r:
         table.add_row("batch of 8, JOBS=2 vs JOBS=1 (x)", f"{r['batch']['speedup']:.2f}", "", ">= 1.7")
         if "ray_speedup" in r["batch"]:

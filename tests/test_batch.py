@@ -15,7 +15,7 @@ import pytest
 
 from tests.conftest import SAMPLES
 
-pytest.importorskip("ray", reason="Ray is the cluster extra (pip install 'foa-cli[cluster]'; make setup installs it)")
+pytest.importorskip("ray", reason="Ray is the cluster extra (pip install 'foa[cluster]'; make setup installs it)")
 
 RECORDINGS = ("open-temporal.mcap", "pick-place-spatial.mcap")
 

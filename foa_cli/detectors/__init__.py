@@ -47,7 +47,7 @@ class DetectorKind:
 def _recorded(rec: Recording, cfg: Config, floor: float) -> Detector:
     from foa_cli.detectors.recorded import RecordedDetector
 
-    return RecordedDetector(rec.detections(), cfg.select.measure.detection_tolerance_s)
+    return RecordedDetector(rec.detections, cfg.select.measure.detection_tolerance_s)
 
 
 def _ssd(rec: Recording, cfg: Config, floor: float) -> Detector:

@@ -74,7 +74,7 @@ def run_ray(recordings: Sequence[Path], output: Path, command: Command, address:
         import ray
         from ray.exceptions import RayError, WorkerCrashedError
     except ImportError:
-        raise UsageError("--executor ray needs Ray: pip install 'foa-cli[cluster]' (make setup installs it)") from None
+        raise UsageError("--executor ray needs Ray: pip install 'foa[cluster]' (make setup installs it)") from None
 
     started = not ray.is_initialized()
     if started:

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import hashlib
 import struct
-from collections import Counter, deque
-from collections.abc import Iterator
+from collections import Counter
+from collections.abc import Iterable, Iterator
 from functools import cached_property
 from pathlib import Path
 from typing import Any, Optional
@@ -19,17 +19,15 @@ import numpy as np
 
 from foa_cli.config import RecordingConfig
 from foa_cli.errors import RecordingError
-from foa_cli.geometry import apply
 from foa_cli.recording import decode, fastcdr, mcapio
 from foa_cli.recording.files import file_fingerprint, recording_files, recording_name
 from foa_cli.recording.prefetch import prefetched
 from foa_cli.recording.records import RawMessage
 from foa_cli.recording.roles import COMPRESSED, Role, normalise_type, require, resolve_roles
 from foa_cli.recording.ros2 import Ros2Decoder
+from foa_cli.recording.skeleton import Bodies
 from foa_cli.recording.tf import TfBuffer
-from foa_cli.recording.types import NUM_JOINTS, CameraModel, Detection, Frame, Skeleton
-
-_EMIT_LAG_NS = 1_000_000_000  # a colour image waits at most 1 s of log time for its depth
+from foa_cli.recording.types import CameraModel, Detection, Frame, Skeleton
 
 
 class Recording:
@@ -45,6 +43,8 @@ class Recording:
         self.dropped: Counter[str] = Counter()
         self._skeleton: Optional[Skeleton] = None
         self._small: Optional[dict[str, list[RawMessage]]] = None
+        self._detections: Optional[list[Detection]] = None
+        self._layouts: dict[tuple[int, str], Optional[str]] = {}
         self._check_encodings()
 
     # -- summary ---------------------------------------------------------------
@@ -146,18 +146,24 @@ class Recording:
         for f in self.files:
             yield from mcapio.iter_messages(f, topics, self.salvage)
 
-    def messages(self, topics: set[str]) -> Iterator[tuple[RawMessage, Any]]:
-        """(raw, decoded) messages of ``topics``; undecodable ones are counted."""
-        for raw in self.raw_messages(topics):
+    def messages(self, topics: set[str], direct: bool = False) -> Iterator[tuple[RawMessage, Any]]:
+        """(raw, decoded) messages of ``topics``; undecodable ones are counted. ``direct``: while the small topics
+        are not yet read, read just these (their chunks alone), not all of them (camera info, static TF, transcript:
+        a few chunks, while the skeleton's are all)."""
+        raws: Iterable[RawMessage] = self.raw_messages(topics)
+        if direct and self._small is None:
+            raws = (m for f in self.files for m in mcapio.iter_messages(f, topics, self.salvage))
+        for raw in raws:
             msg = self.decoder.decode(raw)
             if msg is not None:
                 yield raw, msg
 
-    def _marker_joints(self, topic: str) -> Iterator[list[fastcdr.Joint]]:
+    def marker_joints(self, raws: Iterable[RawMessage]) -> Iterator[list[fastcdr.Joint]]:
         """Each MarkerArray's joints: the fast decoder where the schema allows, else the generic one."""
-        layouts: dict[int, Optional[str]] = {}
-        for raw in self.raw_messages({topic}):
-            sid = raw.schema.id if raw.schema else 0
+        layouts = self._layouts
+        for raw in raws:
+            topic = raw.topic
+            sid = (raw.schema.id, raw.schema.name) if raw.schema else (0, "")
             if sid not in layouts:
                 layouts[sid] = fastcdr.layout(raw.schema.data.decode("utf-8", "replace")) if raw.schema else None
             kind = layouts[sid]
@@ -181,10 +187,16 @@ class Recording:
     @cached_property
     def tf(self) -> TfBuffer:
         """Every transform of /tf_static and /tf."""
+        return self._tf_of({r: self.roles[r].topic for r in ("tf", "tf_static")})
+
+    def static_tf(self) -> TfBuffer:
+        """The transforms of /tf_static alone (its own chunks)."""
+        return self._tf_of({"tf": None, "tf_static": self.roles["tf_static"].topic}, direct=True)
+
+    def _tf_of(self, topics: dict[str, Optional[str]], direct: bool = False) -> TfBuffer:
         buf = TfBuffer()
-        topics = {r: self.roles[r].topic for r in ("tf", "tf_static")}
         wanted = {t for t in topics.values() if t}
-        for raw, msg in self.messages(wanted):
+        for raw, msg in self.messages(wanted, direct):
             static = raw.topic == topics["tf_static"]
             for tr in msg.transforms:
                 p, q = tr.transform.translation, tr.transform.rotation
@@ -197,7 +209,7 @@ class Recording:
         """Intrinsics of the colour camera: the first usable CameraInfo."""
         topic = self.topic("camera_info")
         seen = 0
-        for _, msg in self.messages({topic}):
+        for _, msg in self.messages({topic}, direct=True):
             seen += 1
             model = decode.camera_model(msg)
             if model is not None:
@@ -212,32 +224,36 @@ class Recording:
     @cached_property
     def env_frame(self) -> str:
         """The environment frame: the configured one when TF links it, else the camera's."""
+        return self.env_frame_in(self.tf)
+
+    def env_frame_in(self, tf: TfBuffer) -> str:
         cam = self.camera.frame_id
-        if self.tf.can_transform(self.cfg.env_frame, cam):
-            return self.cfg.env_frame
-        return cam
+        return self.cfg.env_frame if tf.can_transform(self.cfg.env_frame, cam) else cam
 
     def to_env(self, frame_id: str, stamp_ns: int) -> np.ndarray:
         """env_T_frame at ``stamp_ns``; RecordingError when TF does not link them."""
         try:
             return self.tf.lookup(self.env_frame, frame_id, stamp_ns)
         except KeyError:
-            raise RecordingError(
-                f"{self.path}: no TF path from {frame_id!r} to the environment frame "
-                f"{self.env_frame!r}; record /tf_static with the camera's frames"
-            ) from None
+            raise self.no_tf_path(frame_id) from None
+
+    def no_tf_path(self, frame_id: str) -> RecordingError:
+        return RecordingError(f"{self.path}: no TF path from {frame_id!r} to the environment frame "
+                              f"{self.env_frame!r}; record /tf_static with the camera's frames")
 
     # -- streams -----------------------------------------------------------------
     def transcript(self) -> Optional[str]:
         """The spoken instruction: every String joined in log-time order, or None."""
         if not self.has("transcript"):
             return None
-        parts = sorted((raw.log_time_ns, str(msg.data)) for raw, msg in self.messages({self.topic("transcript")}))
+        parts = sorted((raw.log_time_ns, str(msg.data)) for raw, msg in self.messages({self.topic("transcript")}, direct=True))
         text = " ".join(p.strip() for _, p in parts if p.strip())
         return text or None
 
     def detections(self) -> list[Detection]:
         """Every recorded 2D detection, in stamp order."""
+        if self._detections is not None:
+            return list(self._detections)
         out: list[Detection] = []
         for _, msg in self.messages({self.topic("detections")}):
             out.extend(decode.detections(msg))
@@ -247,7 +263,7 @@ class Recording:
     def skeleton(self) -> Skeleton:
         """The followed body's 32 joints over time, in the environment frame (read once)."""
         if self._skeleton is None:
-            if self.cfg.hands == "mediapipe" or (self.cfg.hands == "auto" and not self.has("skeleton")):
+            if not self.skeleton_from_topic():
                 from foa_cli.detectors.hands import hands_skeleton
 
                 self._skeleton = hands_skeleton(self)
@@ -257,50 +273,33 @@ class Recording:
                 self._small.pop(self.topic("skeleton"), None)
         return self._skeleton
 
-    def _read_skeleton(self) -> Skeleton:
-        topic = self.topic("skeleton")
-        bodies: dict[int, dict[int, np.ndarray]] = {}
-        frames: dict[str, Any] = {}
-        cam_pos: dict[int, list[float]] = {}
-        for marker_joints in self._marker_joints(topic):
-            for body, joint, frame_id, stamp, x, y, z in marker_joints:
-                if joint >= NUM_JOINTS:
-                    continue
-                row = bodies.setdefault(body, {}).setdefault(stamp, np.full((NUM_JOINTS, 3), np.nan))
-                if not np.all(np.isfinite((x, y, z))):
-                    self.dropped["skeleton joint not finite"] += 1
-                    continue
-                row[joint] = self._joint_to_env(frames, frame_id, stamp, (x, y, z))
-                cam_pos.setdefault(body, []).append(float(np.sqrt(x * x + y * y + z * z)))
-        if not bodies:
-            raise RecordingError(f"{self.path}: {topic} holds no skeleton joints; record the body tracker")
-        body = self._choose_body(bodies, cam_pos)
-        stamps = np.array(sorted(bodies[body]), dtype=np.int64)
-        joints = np.stack([bodies[body][s] for s in stamps])
-        return Skeleton(body, stamps, joints, self.env_frame)
+    def skeleton_from_topic(self) -> bool:
+        """Whether the skeleton is the recording's own (not MediaPipe's, from the colour frames)."""
+        return not (self.cfg.hands == "mediapipe" or (self.cfg.hands == "auto" and not self.has("skeleton")))
 
-    def _joint_to_env(self, cache: dict[Any, Any], frame_id: str, stamp: int, xyz: tuple[float, float, float]) -> np.ndarray:
-        # A static path is looked up once; a moving one once per stamp (a message's joints share it).
+    def _read_skeleton(self) -> Skeleton:
+        bodies = Bodies()
+        for joints in self.marker_joints(self.raw_messages({self.topic("skeleton")})):
+            bodies.add(joints)
+        if bodies.not_finite:
+            self.dropped["skeleton joint not finite"] += bodies.not_finite
+        return bodies.skeleton(self, self.tf, self.topic("skeleton"), self.cfg.body_id)
+
+    def env_T(self, cache: dict[Any, Any], frame_id: str, stamp: int, tf: TfBuffer) -> np.ndarray:
+        """env_T_frame at ``stamp`` in ``tf``: a static path looked up once, a moving one once per stamp."""
         static = cache.get(("static", frame_id))
         if static is None:
-            static = cache[("static", frame_id)] = self.tf.is_static_path(self.env_frame, frame_id)
+            static = cache[("static", frame_id)] = tf.is_static_path(self.env_frame, frame_id)
         key = (frame_id, 0 if static else stamp)
-        tf = cache.get(key)
-        if tf is None:
+        env_T = cache.get(key)
+        if env_T is None:
             if len(cache) > 256:
                 cache.clear()
-            tf = cache[key] = self.to_env(frame_id, stamp)
-        return apply(tf, np.array(xyz))
-
-    def _choose_body(self, bodies: dict[int, Any], dist: dict[int, list[float]]) -> int:
-        if self.cfg.body_id is not None:
-            if self.cfg.body_id not in bodies:
-                raise RecordingError(
-                    f"{self.path}: body {self.cfg.body_id} is not tracked (bodies: "
-                    f"{', '.join(map(str, sorted(bodies)))}); set recording.body_id to one of them"
-                )
-            return self.cfg.body_id
-        return min(bodies, key=lambda b: (float(np.median(dist[b])) if dist.get(b) else np.inf, b))
+            try:
+                env_T = cache[key] = tf.lookup(self.env_frame, frame_id, stamp)
+            except KeyError:
+                raise self.no_tf_path(frame_id) from None
+        return env_T
 
     def frames(self, prefetch: int = 4) -> Iterator[Frame]:
         """Colour frames with their depth, decoded ``prefetch`` frames ahead in a thread.
@@ -308,64 +307,25 @@ class Recording:
         Decompression and decoding release the GIL, so reading overlaps with
         what the caller does with each frame; at most ``prefetch`` frames wait.
         """
+        from foa_cli.recording.onepass import Pass
+
+        source = Pass(self, live=self._small is None and "tf" not in self.__dict__).frames()  # live: nothing read yet
         if prefetch <= 0:
-            yield from self._frames()
+            yield from source
             return
-        yield from prefetched(self._frames(), prefetch)
+        yield from prefetched(source, prefetch)
 
-    def _frames(self) -> Iterator[Frame]:
-        """Colour frames in stamp order, each with the depth nearest in stamp.
+    def small_topics(self) -> set[str]:
+        return {t for r in self._SMALL_ROLES if (t := self.roles[r].topic)}
 
-        A frame whose colour cannot be decoded is dropped and counted; a depth
-        image of another size than the colour image is left out and counted.
-        """
-        colour_t = self.topic("colour")
-        depth_t = self.roles["depth"].topic
-        compressed = self.topic_types.get(colour_t) == COMPRESSED
-        tol = int(self.cfg.depth_pair_tolerance_s * 1e9)
-        colours: deque[tuple[int, int, Any]] = deque()
-        depths: deque[tuple[int, Any]] = deque()
-        last_depth = -(2**62)
-        topics = {colour_t} | ({depth_t} if depth_t else set())
-        for raw, msg in self.messages(topics):
-            stamp = decode.stamp_ns(msg.header)
-            if raw.topic == colour_t:
-                colours.append((stamp, raw.log_time_ns, msg))
-            else:
-                depths.append((stamp, msg))
-                last_depth = max(last_depth, stamp)
-            while colours and (depth_t is None or colours[0][0] + tol < last_depth
-                               or raw.log_time_ns - colours[0][1] > _EMIT_LAG_NS):
-                frame = self._pair(colours.popleft(), depths, tol, compressed)
-                if frame is not None:
-                    yield frame
-        while colours:
-            frame = self._pair(colours.popleft(), depths, tol, compressed)
-            if frame is not None:
-                yield frame
+    def colour_compressed(self) -> bool:
+        return self.topic_types.get(self.topic("colour")) == COMPRESSED
 
-    def _pair(self, item: tuple[int, int, Any], depths: deque[tuple[int, Any]], tol: int, compressed: bool) -> Optional[Frame]:
-        stamp, _, msg = item
-        while depths and depths[0][0] < stamp - tol:
-            depths.popleft()
-        try:
-            colour = decode.compressed_image(msg) if compressed else decode.colour_image(msg)
-        except decode.BadImage as err:
-            self.dropped[f"colour frame dropped: {err}"] += 1
-            return None
-        depth = None
-        near = [(abs(s - stamp), i) for i, (s, _) in enumerate(depths) if abs(s - stamp) <= tol]
-        if near:
-            _, i = min(near)
-            try:
-                depth = decode.depth_image(depths[i][1])
-            except decode.BadImage as err:
-                self.dropped[f"depth image dropped: {err}"] += 1
-            if depth is not None and depth.shape != colour.shape[:2]:
-                self.dropped["depth image of another size than the colour image"] += 1
-                depth = None
-        else:
-            self.dropped["colour frame without depth within tolerance"] += 1
-        return Frame(stamp, colour, depth, str(msg.header.frame_id).lstrip("/"))
+    def keep_small(self, cache: dict[str, list[RawMessage]], tf: TfBuffer, detections: list[Detection]) -> None:
+        """What a pass read: the small topics' messages, every transform and the detections, so none is read again."""
+        self._small = cache
+        self.__dict__["tf"] = tf
+        self._detections = detections
 
-
+    def keep_skeleton(self, skeleton: Skeleton) -> None:
+        self._skeleton = skeleton

@@ -16,7 +16,6 @@ class Ros2Decoder:
     """Decodes CDR messages per schema; a message that fails is counted, not fatal."""
 
     def __init__(self) -> None:
-        self._factory = DecoderFactory()
         self._decoders: dict[tuple[int, str], Optional[Callable[[bytes], Any]]] = {}
         self.failures: dict[str, int] = {}
 
@@ -42,7 +41,9 @@ class Ros2Decoder:
         # cannot parse (service events); keep them off the user's terminal.
         with contextlib.redirect_stderr(io.StringIO()):
             try:
-                return self._factory.decoder_for("cdr", message.schema)
+                # A factory of its own: mcap-ros2-support caches decoders by schema id alone, and the files of a
+                # rosbag2 folder number their schemas each from 1 (a second file's Image would get the first's TF).
+                return DecoderFactory().decoder_for("cdr", message.schema)
             except Exception:
                 return None
 

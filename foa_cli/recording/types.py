@@ -70,6 +70,10 @@ class Frame:
     colour: NDArray[np.uint8]  # H x W x 3, BGR; read-only, perhaps a strided view of the message
     depth_m: Optional[NDArray[np.float32]]  # H x W metres, NaN where no reading
     frame_id: str
+    # Given by the one pass over the recording (recording/onepass.py), None otherwise:
+    env_T_cam: Optional[Array] = None  # the camera's pose at the stamp, env frame
+    bodies: Optional[Array] = None  # B x 32 x 3: every tracked body's pose at the stamp, env frame
+    recorded: Optional[tuple[Detection, ...]] = None  # the recorded detections within 0.25 s of the stamp
 
 
 @dataclass(frozen=True)

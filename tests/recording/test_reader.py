@@ -177,6 +177,10 @@ def test_rosbag2_folder_is_one_recording(write_mcap: Callable[..., Path], cfg: C
     rec = Recording(folder, cfg.recording)
     assert rec.name == "bag" and len(rec.files) == 2
     assert len(list(rec.frames())) == 4
+    # Each file numbers its schemas from 1 (the first file's 1 is TF, the second's an Image): decoding the TF
+    # first must not hand the second file's images a TF decoder.
+    rec = Recording(folder, cfg.recording)
+    assert rec.tf.frames and len(list(rec.frames())) == 4 and not rec.decoder.failures
 
 
 def test_positions_agree_with_the_truth_within_1cm(synth_recording: Callable[..., Any], cfg: Config) -> None:

@@ -17,9 +17,9 @@ from numpy.typing import NDArray
 from foa_cli import detectors
 from foa_cli.config import Config
 from foa_cli.errors import RecordingError
-from foa_cli.geometry import apply, invert
+from foa_cli.geometry import Array, apply, invert
 from foa_cli.recording.reader import Recording
-from foa_cli.recording.types import Frame, Skeleton
+from foa_cli.recording.types import NUM_JOINTS, Frame, Skeleton
 from foa_cli.stages.select.measure import body_points, measure
 
 Progress = Optional[Callable[[int], None]]
@@ -54,13 +54,20 @@ class DetectionTable:
         return cls(**{k: data[k] for k in cls.__dataclass_fields__})
 
 
-def _hands_px(rec: Recording, skeleton: Optional[Skeleton], frame: Frame, cam_T_env: NDArray[np.float64]) -> NDArray[np.float64]:
-    if skeleton is None:
-        return np.zeros((0, 2))
-    gap = int(rec.cfg.skeleton_max_gap_s * 1e9)
-    tips = [skeleton.sample(j, np.array([frame.stamp_ns]), gap)[0] for j in (rec.cfg.handtip_left, rec.cfg.handtip_right)]
-    pts = np.array([t for t in tips if np.all(np.isfinite(t))]).reshape(-1, 3)
+def _hands_px(rec: Recording, poses: Array, cam_T_env: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The hand tips of ``poses`` (B x 32 x 3) in colour pixels."""
+    tips = poses[:, [rec.cfg.handtip_left, rec.cfg.handtip_right]].reshape(-1, 3)
+    pts = tips[np.all(np.isfinite(tips), axis=1)]
     return rec.camera.project(apply(cam_T_env, pts)) if len(pts) else np.zeros((0, 2))
+
+
+def _poses(rec: Recording, skeleton: Optional[Skeleton], frame: Frame, gap: int) -> Array:
+    """The bodies at the frame's stamp: every tracked body's, from the one pass; else the followed body's."""
+    if frame.bodies is not None:
+        return frame.bodies
+    if skeleton is None:
+        return np.zeros((0, NUM_JOINTS, 3))
+    return skeleton.pose_at(frame.stamp_ns, gap)[None]
 
 
 def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Progress = None) -> DetectionTable:
@@ -73,7 +80,9 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     floor = cfg.select.measure.min_score
     found = detectors.make(detector, rec, cfg, floor)
     crops = detector == "ssd-coco" and cfg.select.measure.ssd.hand_crops  # only ssd-coco looks around the hands
-    skeleton = _optional_skeleton(rec)
+    # The recording's own skeleton comes with each frame, from the pass that reads the frames; MediaPipe's is
+    # found first, in a pass of its own.
+    skeleton = None if rec.skeleton_from_topic() else _optional_skeleton(rec)
     gap = int(cfg.recording.skeleton_max_gap_s * 1e9)
     rows: list[tuple[Any, ...]] = []
     occ: list[tuple[int, Any, Any, Any]] = []
@@ -81,11 +90,12 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     frames: list[int] = []
     for i, frame in enumerate(_frames(rec)):
         frames.append(frame.stamp_ns)
-        env_T_cam = rec.to_env(frame.frame_id, frame.stamp_ns)
-        hands = _hands_px(rec, skeleton, frame, invert(env_T_cam)) if crops else np.zeros((0, 2))
-        body = None
-        if skeleton is not None:
-            body = body_points(skeleton.pose_at(frame.stamp_ns, gap))
+        env_T_cam = frame.env_T_cam if frame.env_T_cam is not None else rec.to_env(frame.frame_id, frame.stamp_ns)
+        if frame.bodies is None and skeleton is None and rec.skeleton_from_topic() and i == 0:
+            skeleton = _optional_skeleton(rec)  # frames not from a pass: the skeleton was read before
+        poses = _poses(rec, skeleton, frame, gap)
+        hands = _hands_px(rec, poses, invert(env_T_cam)) if crops else np.zeros((0, 2))
+        body = np.concatenate([body_points(p) for p in poses]) if len(poses) else None
         for box in found.detect(frame, hands):
             if box.score < floor:
                 continue
