@@ -169,16 +169,22 @@ BONES = ((0, 1), (1, 2), (2, 3), (3, 26), (2, 4), (4, 5), (5, 6), (6, 7), (7, 8)
          (2, 11), (11, 12), (12, 13), (13, 14), (14, 15), (15, 16), (15, 17))
 
 
+_BONE_A, _BONE_B = (np.array(ends) for ends in zip(*BONES))
+
+
 def body_points(joints: Array, step: float = 0.03) -> Array:
-    """Points every ``step`` m along the upper body's bones (env frame); NaN joints are skipped."""
-    pts = []
-    for a, b in BONES:
-        pa, pb = joints[a], joints[b]
-        if not (np.all(np.isfinite(pa)) and np.all(np.isfinite(pb))):
-            continue
-        n = max(2, int(np.linalg.norm(pb - pa) / step) + 1)
-        pts.append(pa + np.linspace(0, 1, n)[:, None] * (pb - pa))
-    return np.concatenate(pts) if pts else np.zeros((0, 3))
+    """Points every ``step`` m along the upper body's bones (env frame); bones with a NaN end are skipped."""
+    pa, pb = joints[_BONE_A], joints[_BONE_B]
+    ok = np.all(np.isfinite(pa), axis=1) & np.all(np.isfinite(pb), axis=1)
+    if not ok.any():
+        return np.zeros((0, 3))
+    pa, pb = pa[ok], pb[ok]
+    n = np.maximum(2, (np.linalg.norm(pb - pa, axis=1) / step).astype(np.int64) + 1)
+    bone = np.repeat(np.arange(len(n)), n)
+    first = np.repeat(np.cumsum(n) - n, n)
+    s = (np.arange(len(bone)) - first) / (n[bone] - 1)  # 0..1 along each bone, as np.linspace(0, 1, n)
+    result: Array = pa[bone] + s[:, None] * (pb[bone] - pa[bone])
+    return result
 
 
 def _vote(labels: NDArray[np.uint8]) -> str:
