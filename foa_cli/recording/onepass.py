@@ -46,6 +46,7 @@ class Pass:
         self.skeleton = roles["skeleton"].topic if live and rec.skeleton_from_topic() else None
         self.tf_topic = roles["tf"].topic if live else None
         self.detections_topic = roles["detections"].topic if live else None
+        self.camera_info = roles["camera_info"].topic
         self.small = rec.small_topics() if live else set()
         self.cache: dict[str, list[RawMessage]] = {t: [] for t in self.small}
         self.tf = rec.static_tf() if live else TfBuffer()
@@ -105,7 +106,9 @@ class Pass:
             for joints in rec.marker_joints([raw]):
                 self.bodies.add(joints)
             return  # the skeleton is built from the bodies at the end; its raw bytes are not kept
-        self.cache[raw.topic].append(raw)
+        kept = self.cache[raw.topic]
+        if raw.topic not in (self.tf_topic, self.detections_topic) and (raw.topic != self.camera_info or len(kept) < 64):
+            kept.append(raw)  # (what is decoded here is kept decoded, not as bytes too; of the intrinsics, the first)
         if raw.topic == self.tf_topic:
             msg = rec.decoder.decode(raw)
             if msg is not None:
@@ -147,7 +150,8 @@ class Pass:
     def _finish(self) -> None:
         """Hand the recording what the pass read: its small topics, transforms, detections and skeleton."""
         rec = self.rec
-        rec.keep_small(self.cache, self.tf, self.boxes)
+        decoded = (self.tf_topic, self.detections_topic)
+        rec.keep_small({t: raws for t, raws in self.cache.items() if t not in decoded}, self.tf, self.boxes)
         if self.skeleton is not None and self.bodies.rows:  # (none: the skeleton's reader will say so, when asked)
             if self.bodies.not_finite:
                 rec.dropped["skeleton joint not finite"] += self.bodies.not_finite
