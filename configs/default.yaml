@@ -105,6 +105,7 @@ select:
     color_min_saturation: 0.25   # (float) HSV saturation below which a pixel votes black, white or none, not a hue
     color_black_value: 0.22      # (float) HSV value below which a pixel votes black
     color_white_value: 0.70      # (float) HSV value above which an unsaturated pixel votes white
+    points_for: target           # (str) target: only the classes the instruction's target may be (its name's, synonyms' and confusions') get their 3D points; the others their box and colour (the FoA saves the measuring too; detections.npz says which). all: every detection (foa eval: the no-FoA baseline needs them)
     ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
       input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
       input_height: 540           # (int)

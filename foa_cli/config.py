@@ -102,6 +102,7 @@ class MeasureConfig:
     color_min_saturation: float
     color_black_value: float
     color_white_value: float
+    points_for: str
     ssd: SsdConfig
     onnx: OnnxConfig
 
@@ -288,6 +289,7 @@ def _check_ranges(cfg: Config) -> None:
         raise ConfigError(f"config key parse.backend: expected auto, stanza or spacy, got {cfg.parse.backend!r}")
     choices = {"recording.hands": (cfg.recording.hands, ("auto", "mediapipe", "none")),
                "select.measure.detector": (cfg.select.measure.detector, ("auto", "recorded", "ssd-coco", "onnx")),
+               "select.measure.points_for": (cfg.select.measure.points_for, ("target", "all")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
                "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),
                "detect.contact": (cfg.detect.contact, ("window", "surface", "stillness")),

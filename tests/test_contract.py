@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from foa_cli.config import load_config
 from foa_cli.recording.reader import Recording
@@ -211,3 +212,41 @@ def test_a_built_wheel_carries_the_default_config(tmp_path: Path) -> None:
         packaged = zf.read("foa_cli/default.yaml")
     assert packaged == (root / "configs" / "default.yaml").read_bytes()
     assert load_config().source[0].endswith("default.yaml")
+
+
+def _without_keys(doc: object) -> object:
+    """A document with its inputs keys left out (they name the detections' key, which says which classes have 3D)."""
+    if isinstance(doc, dict):
+        return {k: _without_keys(v) for k, v in doc.items() if k != "inputs_sha256"}
+    if isinstance(doc, list):
+        return [_without_keys(v) for v in doc]
+    return doc
+
+
+@pytest.mark.parametrize("name", ["pick-place-spatial", "open-temporal", "photo-pick-place"])
+def test_measuring_the_targets_classes_alone_gives_the_same_result(name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """select.measure.points_for: target (the default) measures 3D only for the classes the target may be; the
+    select, detect and encode artifacts are those of measuring every detection, and a full table serves any target."""
+    rec = SAMPLES / f"{name}.mcap"
+    docs = {}
+    for mode in ("all", "target"):
+        out = tmp_path / mode
+        code, _, err = run(capsys, monkeypatch, f"--set=select.measure.points_for={mode}", "run", str(rec), "-o", str(out))
+        assert code == 0, err
+        arrays = np.load(out / name / "detections.npz")
+        has_3d = np.all(np.isfinite(arrays["xyz"]), axis=1)
+        meta = json.loads(str(arrays["meta"]))
+        docs[mode] = {f: _without_keys(json.loads((out / name / f).read_text())) for f in ("select.json", "detect.json")}
+        docs[mode]["task_model.yaml"] = _without_keys(yaml.safe_load((out / name / "task_model.yaml").read_text()))
+        if mode == "target":
+            assert meta["points_for"] != "all" and not has_3d[~np.isin(arrays["class_id"], meta["points_for"])].any()
+            assert has_3d.sum() < full_3d  # the other classes' detections were not measured in 3D
+        else:
+            assert meta["points_for"] == "all"
+            full_3d = int(has_3d.sum())
+    assert docs["target"] == docs["all"]
+    # a table measured in full serves the default too: select reruns, the detections are not measured again
+    code, _, err = run(capsys, monkeypatch, "run", str(rec), "-o", str(tmp_path / "all"))
+    assert code == 0, err
+    assert json.loads(str(np.load(tmp_path / "all" / name / "detections.npz")["meta"]))["points_for"] == "all"

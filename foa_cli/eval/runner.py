@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -95,9 +96,17 @@ def _map(fn: Callable[[Any], Any], items: list[Any], jobs: int, progress: Option
     return out
 
 
+def every_point(cfg: Config) -> Config:
+    """``cfg`` with every detection's 3D measured: the baselines have no target name, so they need all of them.
+    The verbal FoA gives the same artifacts either way (tests/test_select.py)."""
+    return dataclasses.replace(cfg, select=dataclasses.replace(
+        cfg.select, measure=dataclasses.replace(cfg.select.measure, points_for="all")))
+
+
 def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path], jobs: int = 1,
                      progress: Optional[Callable[[int], None]] = None) -> tuple[list[dict[str, Any]], Path]:
     """Every method on every recording with truth under ``data``; writes report.json, report.md and fig7_errors.png."""
+    cfg = every_point(cfg)
     recs = _recordings(data)
     work = report / "runs"
     done = _map(_one, [(cfg, r, work) for r in recs], jobs, progress)
@@ -142,6 +151,7 @@ def _train_one(args: tuple[Config, Path, Path]) -> Optional[tuple[np.ndarray, np
 def train_dataset(cfg: Config, data: Path, model: Path, work: Path, jobs: int = 1, epochs: int = 300,
                   progress: Optional[Callable[[int], None]] = None, condition: Optional[str] = "clean") -> int:
     """Train the BSN baseline on the recordings of ``condition`` (clean, as in the paper) under ``data``; the number used."""
+    cfg = every_point(cfg)
     recs = _recordings(data, condition)
     got = [g for g in _map(_train_one, [(cfg, r, work) for r in recs], jobs, progress) if g is not None]
     classes = tuple(sorted({klass for *_, klass in got}))  # the vocabulary of the class feature: the training targets'

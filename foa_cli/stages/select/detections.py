@@ -70,8 +70,10 @@ def _poses(rec: Recording, skeleton: Optional[Skeleton], frame: Frame, gap: int)
     return skeleton.pose_at(frame.stamp_ns, gap)[None]
 
 
-def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Progress = None) -> DetectionTable:
-    """Detect every object in every frame and measure colour and 3D (paper III-B-2)."""
+def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Progress = None,
+                      classes: Optional[frozenset[str]] = None) -> DetectionTable:
+    """Detect every object in every frame and measure colour and 3D (paper III-B-2); with ``classes``, the 3D of
+    those classes' detections only (the others: box and colour)."""
     rec.dropped.clear()  # counts of this pass only
     cam = rec.camera
     u, v = np.meshgrid(np.arange(cam.width, dtype=np.float64), np.arange(cam.height, dtype=np.float64))
@@ -100,7 +102,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
             if box.score < floor:
                 continue
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
-                        float(cam.k[0, 0]), cfg.select.measure, body)
+                        float(cam.k[0, 0]), cfg.select.measure, body, classes is None or box.class_id in classes)
             occ.append((len(rows), m.voxels, m.voxel_counts, m.voxel_centroids))
             surf.append((len(rows), m.surface))
             rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent,

@@ -18,14 +18,23 @@ from foa_cli.stages.parse.parser import Target
 from foa_cli.stages.select.measure import voxel_of
 
 
-def match_class(target: Target, classes: list[str], synonyms: dict[str, str]) -> Optional[str]:
-    """The detector class the target-name FoA means: the name, its head noun, then its words."""
+def class_candidates(target: Target, synonyms: dict[str, str]) -> list[str]:
+    """The class names the target may be, in the order tried: the name, its head noun, then its words; each as
+    it is, its synonym, and without a plural s."""
     names = [target.name, target.name.split()[-1], *target.name.split()[:-1]]
-    for name in names:
-        for candidate in (name, synonyms.get(name), name[:-1] if name.endswith("s") else None):
-            if candidate and candidate in classes:
-                return candidate
-    return None
+    return [c for n in names for c in (n, synonyms.get(n), n[:-1] if n.endswith("s") else None) if c]
+
+
+def match_class(target: Target, classes: list[str], synonyms: dict[str, str]) -> Optional[str]:
+    """The detector class the target-name FoA means: the first candidate that the detector has."""
+    return next((c for c in class_candidates(target, synonyms) if c in classes), None)
+
+
+def target_classes(target: Target, cfg: SelectConfig) -> frozenset[str]:
+    """Every class the target may turn out to be, and those the detector mistakes them for: the detections
+    whose 3D the target-name FoA can use."""
+    names = set(class_candidates(target, cfg.foa.synonyms))
+    return frozenset(names | {c for klass in names for c in cfg.foa.confusions.get(klass, ())})
 
 
 def color_mask(colors: NDArray[np.str_], wanted: Union[str, list[str], tuple[str, ...], None]) -> NDArray[np.bool_]:

@@ -91,7 +91,8 @@ def _background(hsv: NDArray[np.uint8], inner: tuple[int, int, int, int], outer:
 
 
 def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], rays: Array, box: Array,
-            env_T_cam: Array, fx: float, cfg: MeasureConfig, body: Optional[Array] = None) -> Measurement:
+            env_T_cam: Array, fx: float, cfg: MeasureConfig, body: Optional[Array] = None,
+            points_too: bool = True) -> Measurement:
     """Colour and 3D of one detection (paper III-B-2), robust to background and occluders.
 
     Pixels of the background's colours (taken from a ring around the box) are
@@ -99,7 +100,8 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     (the median of the box's centre), which rejects both the background behind
     and a hand in front. Points within ``cfg.body_radius_m`` of the
     demonstrator's body (``body``: points along the skeleton's bones, env
-    frame) are the demonstrator, not the object.
+    frame) are the demonstrator, not the object. Without ``points_too``, the
+    colour alone (no 3D position, points or voxels).
     """
     hgt, wid = colour.shape[:2]
     inner = box_bounds(box, wid, hgt)
@@ -127,6 +129,7 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     points = np.zeros((0, 3))
     if np.isfinite(seed):  # depth with enough valid pixels
         in_band = valid & (np.abs(np.where(valid, d, 0) - seed) <= band)
+    if np.isfinite(seed) and points_too:
         pick = in_band & fg
         if pick.sum() < cfg.min_points:
             pick = in_band

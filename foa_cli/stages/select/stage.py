@@ -18,30 +18,37 @@ from foa_cli.recording.reader import Recording
 from foa_cli.stages.parse.parser import Target
 from foa_cli.stages.parse.stage import Parsed, read_parsed
 from foa_cli.stages.select.detections import DetectionTable, Progress, measure_recording
-from foa_cli.stages.select.foa import Selection, match_class, select_target
+from foa_cli.stages.select.foa import Selection, match_class, select_target, target_classes
 
 
-def detections_key(rec: Recording, cfg: Config, detector: str) -> str:
-    """What detections.npz depends on: the recording, the detector (resolved) and select.measure; not select.foa."""
-    measure = {k: v for k, v in dataclasses.asdict(cfg.select.measure).items() if k != "detector"}  # resolved: ``detector``
+def detections_key(rec: Recording, cfg: Config, detector: str, classes: Optional[frozenset[str]] = None) -> str:
+    """What detections.npz depends on: the recording, the detector (resolved), select.measure, and the classes
+    whose detections have 3D points (None: all); not select.foa."""
+    measure = {k: v for k, v in dataclasses.asdict(cfg.select.measure).items() if k not in ("detector", "points_for")}
     return artifacts.digest("detections", artifacts.DETECTIONS_SCHEMA, __version__, rec.fingerprint(), detector,
-                            dataclasses.asdict(cfg.recording), measure)
+                            dataclasses.asdict(cfg.recording), measure, sorted(classes) if classes is not None else "all")
 
 
 def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], out: Path, force: bool,
-                        progress: Progress = None) -> tuple[DetectionTable, dict[str, Any], str]:
-    """detections.npz: every detection measured, cached by recording and detector."""
+                        progress: Progress = None, target: Optional[Target] = None) -> tuple[DetectionTable, dict[str, Any], str]:
+    """detections.npz: every detection, measured, cached by recording, detector and which classes have 3D.
+
+    With a ``target`` and ``select.measure.points_for: target``, only the classes it may be get their 3D points;
+    a cached table with every detection's 3D serves any target.
+    """
     name = detectors.resolve(detector or cfg.select.measure.detector, rec)
-    key = detections_key(rec, cfg, name)
+    classes = target_classes(target, cfg.select) if target is not None and cfg.select.measure.points_for == "target" else None
     folder = artifacts.stage_dir(out, rec.name)
     path = folder / artifacts.DETECTIONS_NPZ
-    if pipeline.fresh(folder, "detections", key, force):
-        arrays = artifacts.read_npz(path, artifacts.DETECTIONS_SCHEMA)
-        return DetectionTable.from_arrays(arrays), artifacts.npz_meta(arrays), key
-    table = measure_recording(rec, cfg, name, progress)
+    for key in dict.fromkeys((detections_key(rec, cfg, name), detections_key(rec, cfg, name, classes))):
+        if pipeline.fresh(folder, "detections", key, force):
+            arrays = artifacts.read_npz(path, artifacts.DETECTIONS_SCHEMA)
+            return DetectionTable.from_arrays(arrays), artifacts.npz_meta(arrays), key
+    key = detections_key(rec, cfg, name, classes)
+    table = measure_recording(rec, cfg, name, progress, classes)
     meta = {"schema": artifacts.DETECTIONS_SCHEMA, "foa_version": __version__, "inputs_sha256": key, "detector": name,
-            "recording": rec.name, "dropped": dict(sorted(rec.dropped.items())),
-            "undecodable": dict(sorted(rec.decoder.failures.items()))}
+            "recording": rec.name, "points_for": sorted(classes) if classes is not None else "all",
+            "dropped": dict(sorted(rec.dropped.items())), "undecodable": dict(sorted(rec.decoder.failures.items()))}
     artifacts.write_npz(path, {**table.arrays(), "meta": np.array(json.dumps(meta, sort_keys=True))})
     pipeline.record(folder, "detections", key, (artifacts.DETECTIONS_NPZ,), config_sha256=_digest(cfg, "measure"))
     return table, meta, key
@@ -121,7 +128,7 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
     parsed = read_parsed(artifacts.stage_dir(out, rec.name))
     target = _target_of(rec, parsed)
     pipeline.note_source(rec, out)
-    table, det_meta, det_key = measured_detections(rec, cfg, detector, out, force, progress)
+    table, det_meta, det_key = measured_detections(rec, cfg, detector, out, force, progress, target)
     det_name = det_meta["detector"]
     key = artifacts.digest("select", det_key, parsed.inputs_sha256, dataclasses.asdict(cfg.select))
     folder = artifacts.stage_dir(out, rec.name)

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 45da3e077cdcab4e
+inputs_sha256: f7064b43143c3e86
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

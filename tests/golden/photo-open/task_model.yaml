@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 38e53b90c1afea33
+inputs_sha256: 188812dc199d3e5a
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 7792193666f14780
+inputs_sha256: 5ef0f8034201d92f
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 981ccd326fc6d544
+inputs_sha256: bdb8f68f25e46221
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: f437749120533f9a
+inputs_sha256: 8428881e024da845
 recording: pick-place-spatial
 instruction: Okay, so I take the red apple and put it on the other side.
 frame: world
