@@ -97,12 +97,15 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
             skeleton = _optional_skeleton(rec)  # frames not from a pass: the skeleton was read before
         poses = _poses(rec, skeleton, frame, gap)
         hands = _hands_px(rec, poses, invert(env_T_cam)) if crops else np.zeros((0, 2))
-        body = np.concatenate([body_points(p) for p in poses]) if len(poses) else None
+        body: Optional[Array] = None  # the bodies' points, made when a box is first measured in 3D
         for box in found.detect(frame, hands):
             if box.score < floor:
                 continue
+            points_too = classes is None or box.class_id in classes
+            if points_too and body is None and len(poses):
+                body = np.concatenate([body_points(p) for p in poses])
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
-                        float(cam.k[0, 0]), cfg.select.measure, body, classes is None or box.class_id in classes)
+                        float(cam.k[0, 0]), cfg.select.measure, body, points_too)
             occ.append((len(rows), m.voxels, m.voxel_counts, m.voxel_centroids))
             surf.append((len(rows), m.surface))
             rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent,
