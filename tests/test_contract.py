@@ -229,8 +229,8 @@ def test_measuring_the_targets_classes_alone_gives_the_same_result(name: str, tm
     """select.measure.points_for: target (the default) measures 3D only for the classes the target may be; the
     select, detect and encode artifacts are those of measuring every detection, and a full table serves any target."""
     rec = SAMPLES / f"{name}.mcap"
-    docs = {}
-    for mode in ("all", "target"):
+    docs, full_3d = {}, 0
+    for mode in ("all", "target"):  # (all first: its count of detections with 3D is the bound for target's)
         out = tmp_path / mode
         code, _, err = run(capsys, monkeypatch, f"--set=select.measure.points_for={mode}", "run", str(rec), "-o", str(out))
         assert code == 0, err

@@ -31,9 +31,10 @@ def make_mkv(path: Path, calibration: Optional[bytes], mode: str = "MJPG_720P", 
     """A small recording in the recorder's layout: a COLOR track (MJPEG) and a DEPTH track (16-bit, lossless), tagged."""
     import av
 
+    raw = {"YUY2": "yuyv422", "NV12": "nv12"}.get(mode.partition("_")[0])  # as the recorder writes them: raw, FOURCC
     with av.open(str(path), "w", format="matroska") as c:
-        colour = c.add_stream("mjpeg", rate=5)
-        colour.width, colour.height, colour.pix_fmt = 1280, 720, "yuvj420p"
+        colour = c.add_stream("rawvideo" if raw else "mjpeg", rate=5)
+        colour.width, colour.height, colour.pix_fmt = 1280, 720, raw or "yuvj420p"
         colour.metadata.update({"title": "COLOR", "K4A_COLOR_MODE": mode})
         depth = c.add_stream("ffv1", rate=5)  # FFmpeg's Matroska muxer writes no raw 16-bit video; ffv1 is lossless
         depth.width, depth.height, depth.pix_fmt = depth_size[0], depth_size[1], "gray16le"
@@ -42,7 +43,8 @@ def make_mkv(path: Path, calibration: Optional[bytes], mode: str = "MJPG_720P", 
             c.add_attachment("calibration.json", "application/octet-stream", calibration)
         image = np.zeros((720, 1280, 3), np.uint8)
         image[300:420, 560:720] = (200, 30, 30)
-        for p in colour.encode(av.VideoFrame.from_ndarray(image, format="rgb24")):
+        frame = av.VideoFrame.from_ndarray(image, format="rgb24")
+        for p in colour.encode(frame.reformat(format=raw) if raw else frame):
             c.mux(p)
         for p in colour.encode():
             c.mux(p)
@@ -135,6 +137,24 @@ def test_registered_depth_of_a_plane_matches_its_geometry(tmp_path: Path) -> Non
     interior = cv2.erode(covered.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
     assert interior.mean() > 0.5
     assert (np.abs(reg - expected)[interior] <= 0.01).mean() >= 0.99
+
+
+@pytest.mark.parametrize("mode", ["YUY2_720P", "NV12_720P"])
+def test_raw_colour_modes_become_images(mode: str, tmp_path: Path) -> None:
+    """YUY2 and NV12 colour, raw in the file as the recorder writes it (V_MS/VFW/FOURCC), becomes a bgra8
+    sensor_msgs/Image: the red patch is red, where it was drawn."""
+    from foa_cli.config import load_config
+    from foa_cli.recording.reader import Recording
+
+    src = make_mkv(tmp_path / "raw.mkv", _calibration_json(), mode=mode)
+    out = tmp_path / "raw.mcap"
+    import_k4a(src, out, "Pick up the red box.", hands="none")
+    rec = Recording(out, load_config().recording)
+    assert rec.topic("colour") == "/rgb/image_raw"
+    frame = next(iter(rec.frames()))
+    b, g, r = (int(v) for v in frame.colour[360, 640])
+    assert r > 170 and g < 60 and b < 60, (b, g, r)  # drawn (200, 30, 30) in RGB; chroma subsampling blurs a little
+    assert tuple(int(v) for v in frame.colour[100, 100]) == (0, 0, 0)
 
 
 def _one_line(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, src: Path, tmp_path: Path) -> str:
