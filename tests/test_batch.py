@@ -76,22 +76,22 @@ def test_ray_gives_the_local_artifacts_and_a_bad_recording_fails_alone(tmp_path:
     assert {p.name for p in (tmp_path / "ray").iterdir()} == {Path(n).stem for n in RECORDINGS}
 
 
-def test_a_killed_workers_task_is_retried(tmp_path: Path) -> None:
+def _ray_batch_with_a_worker_killed(tmp_path: Path, retries: int) -> tuple[Path, int, str]:
+    """A Ray batch of one recording whose first worker is killed mid-task: the data, exit status and output."""
     data = _data(tmp_path, RECORDINGS[:1])
-    proc = _batch(data, tmp_path / "ray", "--executor", "ray", "--retries", "2")
+    proc = _batch(data, tmp_path / "ray", "--executor", "ray", "--retries", str(retries))
     _kill_the_first_worker(proc)
     out, err = proc.communicate(timeout=600)
-    assert proc.returncode == 0, out + err
-    assert "1 of 1 ok" in out
-    local = _batch(data, tmp_path / "local")
-    local.communicate(timeout=600)
+    return data, proc.returncode, out + err
+
+
+def test_a_killed_workers_task_is_retried(tmp_path: Path) -> None:
+    data, code, out = _ray_batch_with_a_worker_killed(tmp_path, retries=2)
+    assert code == 0 and "1 of 1 ok" in out, out
+    _batch(data, tmp_path / "local").communicate(timeout=600)
     assert _files(tmp_path / "ray") == _files(tmp_path / "local")
 
 
 def test_a_task_whose_worker_dies_every_time_is_reported(tmp_path: Path) -> None:
-    data = _data(tmp_path, RECORDINGS[:1])
-    proc = _batch(data, tmp_path / "ray", "--executor", "ray", "--retries", "0")
-    _kill_the_first_worker(proc)
-    out, err = proc.communicate(timeout=600)
-    assert proc.returncode == 1, out + err
-    assert "0 of 1 ok" in out and "Ray worker died, on each of 1 tries" in out
+    _, code, out = _ray_batch_with_a_worker_killed(tmp_path, retries=0)
+    assert code == 1 and "0 of 1 ok" in out and "Ray worker died, on each of 1 tries" in out, out
