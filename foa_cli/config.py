@@ -285,6 +285,8 @@ def _check_ranges(cfg: Config) -> None:
         raise ConfigError("config key recording.depth_pair_tolerance_s must be > 0")
     if rec.skeleton_max_gap_s <= 0:
         raise ConfigError("config key recording.skeleton_max_gap_s must be > 0")
+    if not 0 < cfg.select.measure.detection_tolerance_s <= 0.25:  # the one pass hands a frame the boxes within 0.25 s
+        raise ConfigError("config key select.measure.detection_tolerance_s must be > 0 and at most 0.25")
     if cfg.parse.backend not in ("auto", "stanza", "spacy"):
         raise ConfigError(f"config key parse.backend: expected auto, stanza or spacy, got {cfg.parse.backend!r}")
     choices = {"recording.hands": (cfg.recording.hands, ("auto", "mediapipe", "none")),

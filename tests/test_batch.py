@@ -51,12 +51,34 @@ def _workers_running_a_recording() -> list[int]:
     return pids
 
 
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
+    except OSError:
+        return False
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+    except OSError:
+        return []
+
+
 def _kill_the_first_worker(proc: subprocess.Popen[str], timeout: float = 120.0) -> int:
+    """SIGKILL the first Ray worker seen running a recording, once its `foa run` has started; that `foa run` must
+    die with it (no orphan writing into OUT while the retry runs)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and proc.poll() is None:
         pids = _workers_running_a_recording()
-        if pids:
+        if pids and _children(pids[0]):
+            runs = _children(pids[0])
+            time.sleep(0.5)  # past its start-up, into the stages
             os.kill(pids[0], signal.SIGKILL)
+            end = time.monotonic() + 1.5  # (a foa run of the sample takes several seconds more)
+            while time.monotonic() < end and any(_alive(c) for c in runs):
+                time.sleep(0.05)
+            assert not any(_alive(c) for c in runs), "the killed worker's foa run lives on"
             return pids[0]
         time.sleep(0.05)
     raise AssertionError("no Ray worker ever ran a recording")

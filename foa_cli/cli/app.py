@@ -59,6 +59,9 @@ def _mkdir(folder: Path) -> None:
 
 def main() -> None:
     """Entry point: run the app, mapping FoaError to one line and its exit code."""
+    from foa_cli.pipeline.batch import die_with_parent
+
+    die_with_parent()
     debug = "--debug" in sys.argv[1:]
     try:
         code = app(standalone_mode=False)  # without standalone mode, click returns a typer.Exit's code

@@ -11,6 +11,7 @@ reported; a recording that fails fails alone.
 from __future__ import annotations
 
 import ctypes
+import os
 import signal
 import subprocess
 import sys
@@ -34,13 +35,23 @@ class Outcome:
     seconds: float
 
 
-def _die_with_parent() -> None:
-    """In the child, before exec: be killed when the process that started it dies (Linux), so that a Ray worker
-    killed mid-task leaves no orphan writing into OUT while its retry runs."""
+PARENT_ENV = "FOA_BATCH_PARENT"  # set for a batch's `foa run`: the pid of the process that started it
+
+
+def die_with_parent() -> None:
+    """In a batch's `foa run`, first thing: be killed when the process that started it dies (Linux), so that a Ray
+    worker killed mid-task leaves no orphan writing into OUT while its retry runs. Done here, in the new
+    single-threaded process: a preexec_fn would run between fork and exec in a parent with threads (a Ray
+    worker, MediaPipe), where it can deadlock."""
+    parent = os.environ.pop(PARENT_ENV, None)
+    if not parent:
+        return
     try:
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
-        pass
+        return
+    if os.getppid() != int(parent):  # it died before the prctl
+        os._exit(1)
 
 
 @dataclass(frozen=True)
@@ -55,7 +66,7 @@ def run_one(recording: str, output: str, command: Command) -> Outcome:
     """`foa GLOBAL_OPTS run RECORDING -o OUTPUT RUN_OPTS` in a process of its own."""
     t0 = time.perf_counter()
     cmd = [sys.executable, "-m", "foa_cli", *command.global_opts, "run", recording, "-o", output, *command.run_opts]
-    proc = subprocess.run(cmd, capture_output=True, text=True, preexec_fn=_die_with_parent)
+    proc = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, PARENT_ENV: str(os.getpid())})
     lines = (proc.stderr or proc.stdout).strip().splitlines()
     return Outcome(Path(recording), proc.returncode, lines[-1] if lines else "", time.perf_counter() - t0)
 

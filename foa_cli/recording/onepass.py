@@ -68,12 +68,11 @@ class Pass:
         log = 0
         for raw in rec.raw_messages(topics):
             log = raw.log_time_ns
-            if raw.topic in self.cache:
+            if raw.topic in self.cache:  # a small topic (never colour or depth)
                 self._small(raw)
-                if raw.topic not in (colour_t, depth_t):
-                    while colours and self._ready(colours[0], depth_t, last_depth, tol, log):
-                        yield from self._emit(colours.popleft(), depths, tol, compressed)
-                    continue
+                while colours and self._ready(colours[0], depth_t, last_depth, tol, log):
+                    yield from self._emit(colours.popleft(), depths, tol, compressed)
+                continue
             msg = rec.decoder.decode(raw)
             if msg is None:
                 continue
@@ -121,6 +120,7 @@ class Pass:
         elif raw.topic == self.detections_topic:
             msg = rec.decoder.decode(raw)
             if msg is not None:
+                self.box_latest = max(self.box_latest, decode.stamp_ns(msg.header))  # (an empty array moves it too)
                 for d in decode.detections(msg):
                     i = bisect.bisect_right(self.box_stamps, d.stamp_ns)
                     self.box_stamps.insert(i, d.stamp_ns)

@@ -44,7 +44,7 @@ class Recording:
         self._skeleton: Optional[Skeleton] = None
         self._small: Optional[dict[str, list[RawMessage]]] = None
         self._detections: Optional[list[Detection]] = None
-        self._layouts: dict[tuple[int, str], Optional[str]] = {}
+        self._layouts: dict[bytes, Optional[str]] = {}
         self._check_encodings()
 
     # -- summary ---------------------------------------------------------------
@@ -163,7 +163,7 @@ class Recording:
         layouts = self._layouts
         for raw in raws:
             topic = raw.topic
-            sid = (raw.schema.id, raw.schema.name) if raw.schema else (0, "")
+            sid = raw.schema.data if raw.schema else b""  # (ids repeat across a rosbag2 folder's files)
             if sid not in layouts:
                 layouts[sid] = fastcdr.layout(raw.schema.data.decode("utf-8", "replace")) if raw.schema else None
             kind = layouts[sid]
