@@ -117,3 +117,10 @@ def test_a_killed_workers_task_is_retried(tmp_path: Path) -> None:
 def test_a_task_whose_worker_dies_every_time_is_reported(tmp_path: Path) -> None:
     _, code, out = _ray_batch_with_a_worker_killed(tmp_path, retries=0)
     assert code == 1 and "0 of 1 ok" in out and "Ray worker died, on each of 1 tries" in out, out
+
+
+def test_an_address_where_no_cluster_answers_gets_one_line_at_once(tmp_path: Path) -> None:
+    proc = _batch(_data(tmp_path, RECORDINGS[:1]), tmp_path / "out", "--executor", "ray", "--address", "127.0.0.1:1")
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 2 and err.count("\n") == 1 and "--address 127.0.0.1:1: no Ray cluster answers there" in err, err
+    assert not (tmp_path / "out").exists()

@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -71,6 +72,20 @@ def run_one(recording: str, output: str, command: Command) -> Outcome:
     return Outcome(Path(recording), proc.returncode, lines[-1] if lines else "", time.perf_counter() - t0)
 
 
+def _check_reachable(address: str) -> None:
+    """A cluster's HOST:PORT (or ray://HOST:PORT) answers; else one line at once (Ray itself would retry a minute)."""
+    if address == "auto":
+        return
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    try:
+        socket.create_connection((host or "127.0.0.1", int(port)), timeout=5).close()
+    except ValueError:
+        raise UsageError(f"--address {address}: expected HOST:PORT (the head's GCS port, 6379 by default)") from None
+    except OSError as err:
+        raise UsageError(f"--address {address}: no Ray cluster answers there ({err.strerror or err}); start one "
+                         "with `ray start --head`, or leave --address out for a local instance") from None
+
+
 def run_local(recordings: Sequence[Path], output: Path, command: Command, jobs: int) -> list[Outcome]:
     """Each recording in a process of its own, ``jobs`` at a time, in the recordings' order."""
     with ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -87,6 +102,8 @@ def run_ray(recordings: Sequence[Path], output: Path, command: Command, address:
     except ImportError:
         raise UsageError("--executor ray needs Ray: pip install 'foa[cluster]' (make setup installs it)") from None
 
+    if address:
+        _check_reachable(address)
     started = not ray.is_initialized()
     if started:
         opts: dict[str, Any] = {"address": address} if address else {"_node_ip_address": "127.0.0.1",
