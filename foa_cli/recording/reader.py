@@ -150,6 +150,8 @@ class Recording:
         """(raw, decoded) messages of ``topics``; undecodable ones are counted. ``direct``: while the small topics
         are not yet read, read just these (their chunks alone), not all of them (camera info, static TF, transcript:
         a few chunks, while the skeleton's are all)."""
+        if not topics:  # (an empty set would still visit the chunks that have no message index)
+            return
         raws: Iterable[RawMessage] = self.raw_messages(topics)
         if direct and self._small is None:
             raws = (m for f in self.files for m in mcapio.iter_messages(f, topics, self.salvage))
