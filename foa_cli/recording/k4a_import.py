@@ -31,6 +31,7 @@ from foa_cli.recording.writer import (
     RecordingWriter,
     camera_info,
     header,
+    image,
     joint_marker,
     transform_stamped,
 )
@@ -48,13 +49,6 @@ def static_transforms(colour: CameraCalibration, stamp: int) -> dict[str, Any]:
     base_T_colour = base_T_depth @ invert(depth_T_colour_inv)
     return {"transforms": [transform_stamped("camera_base", "depth_camera_link", base_T_depth, stamp),
                            transform_stamped("camera_base", "rgb_camera_link", base_T_colour, stamp)]}
-
-
-def _image(stamp: int, frame_id: str, img: np.ndarray, encoding: str) -> dict[str, Any]:
-    img = np.ascontiguousarray(img)
-    h, w = img.shape[:2]
-    return {"header": header(stamp, frame_id), "height": h, "width": w, "encoding": encoding, "is_bigendian": 0,
-            "step": int(img.strides[0]), "data": img.tobytes()}
 
 
 def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "none",
@@ -128,13 +122,13 @@ def _frame(put: Any, item: Capture, colour: CameraCalibration, depth: Optional[C
             put("/rgb/image_raw/compressed", "sensor_msgs/CompressedImage",
                 {"header": header(stamp, "rgb_camera_link"), "format": "jpeg", "data": item.data}, stamp)
         else:
-            put("/rgb/image_raw", "sensor_msgs/Image", _image(stamp, "rgb_camera_link", item.data, "bgra8"), stamp)
+            put("/rgb/image_raw", "sensor_msgs/Image", image(stamp, "rgb_camera_link", item.data, "bgra8"), stamp)
     elif item.track == "DEPTH" and depth is not None:
         put("/depth/camera_info", "sensor_msgs/CameraInfo", _camera_info(depth, stamp, "depth_camera_link"), stamp)
-        put("/depth/image_raw", "sensor_msgs/Image", _image(stamp, "depth_camera_link", item.data, "16UC1"), stamp)
+        put("/depth/image_raw", "sensor_msgs/Image", image(stamp, "depth_camera_link", item.data, "16UC1"), stamp)
         registered = register_depth(item.data, depth, colour)
         put("/depth_to_rgb/camera_info", "sensor_msgs/CameraInfo", _camera_info(colour, stamp, "rgb_camera_link"), stamp)
-        put("/depth_to_rgb/image_raw", "sensor_msgs/Image", _image(stamp, "rgb_camera_link", registered, "16UC1"), stamp)
+        put("/depth_to_rgb/image_raw", "sensor_msgs/Image", image(stamp, "rgb_camera_link", registered, "16UC1"), stamp)
         return registered
     return None
 

@@ -39,6 +39,14 @@ def camera_info(width: int, height: int, k: Any, d: Any, stamp_ns: int, frame_id
             "binning_x": 0, "binning_y": 0, "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
 
 
+def image(stamp_ns: int, frame_id: str, img: Any, encoding: str) -> dict[str, Any]:
+    """A sensor_msgs/Image dict of ``img`` (H x W or H x W x C), its rows as they lie in memory."""
+    img = np.ascontiguousarray(img)
+    h, w = img.shape[:2]
+    return {"header": header(stamp_ns, frame_id), "height": h, "width": w, "encoding": encoding, "is_bigendian": 0,
+            "step": int(img.strides[0]), "data": img.tobytes()}
+
+
 def joint_marker(stamp_ns: int, ident: int, p: Any, frame_id: str) -> dict[str, Any]:
     """One body-tracking joint as the Azure Kinect ROS driver publishes it: a sphere marker, id body * 100 + joint."""
     return {"header": header(stamp_ns, frame_id), "ns": "", "id": ident, "type": 2, "action": 0,

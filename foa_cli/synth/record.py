@@ -25,6 +25,7 @@ from foa_cli.recording.writer import (
     RecordingWriter,
     camera_info,
     header,
+    image,
     joint_marker,
     transform_stamped,
 )
@@ -181,9 +182,8 @@ def _camera_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], se
         yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(opts.width, opts.height, r["k"], r["d"], stamp,
                                                                              "rgb_camera_link")
         yield log, *_colour_msg(colour, stamp, opts)
-        yield log + 2_000_000, "/depth_to_rgb/image_raw", "sensor_msgs/Image", {
-            "header": header(stamp + 1_000, "rgb_camera_link"), "height": opts.height, "width": opts.width,
-            "encoding": "16UC1", "is_bigendian": 0, "step": opts.width * 2, "data": depth.tobytes()}
+        yield (log + 2_000_000, "/depth_to_rgb/image_raw", "sensor_msgs/Image",
+               image(stamp + 1_000, "rgb_camera_link", depth, "16UC1"))
         if opts.detections:
             yield log + 60_000_000, "/detections", "vision_msgs/Detection2DArray", _detections(d, buf, rng, stamp)
 
@@ -231,10 +231,7 @@ def _colour_msg(colour: np.ndarray, stamp: int, opts: SynthOptions) -> tuple[str
         ok, data = cv2.imencode(".jpg", colour, [cv2.IMWRITE_JPEG_QUALITY, 90])
         return "/rgb/image_raw/compressed", "sensor_msgs/CompressedImage", {
             "header": header(stamp, "rgb_camera_link"), "format": "jpeg", "data": data.tobytes()}
-    bgra = cv2.cvtColor(colour, cv2.COLOR_BGR2BGRA)
-    return "/rgb/image_raw", "sensor_msgs/Image", {
-        "header": header(stamp, "rgb_camera_link"), "height": opts.height, "width": opts.width,
-        "encoding": "bgra8", "is_bigendian": 0, "step": opts.width * 4, "data": bgra.tobytes()}
+    return "/rgb/image_raw", "sensor_msgs/Image", image(stamp, "rgb_camera_link", cv2.cvtColor(colour, cv2.COLOR_BGR2BGRA), "bgra8")
 
 
 def dynamic_prims(d: demo_mod.Demo, t: float) -> list[Primitive]:
