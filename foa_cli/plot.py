@@ -100,7 +100,7 @@ def frames_figure(rec: Recording, cfg: Config, sel: dict[str, Any], det: dict[st
         boxes = sel["box"][(sel["stamp_ns"] == frame.stamp_ns) & sel["target_mask"]]
         for cx, cy, w, h in boxes:
             cv2.rectangle(img, (int(cx - w / 2), int(cy - h / 2)), (int(cx + w / 2), int(cy + h / 2)), (0, 255, 0), 2)
-        cam_T_env = invert(rec.to_env(frame.frame_id, frame.stamp_ns))
+        cam_T_env = invert(rec.camera_pose(frame))
         for joint, colour in ((cfg.recording.handtip_left, (255, 0, 0)), (cfg.recording.handtip_right, (0, 0, 255))):
             p = skeleton.sample(joint, np.array([frame.stamp_ns]), gap)
             if np.all(np.isfinite(p)):

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from foa_cli.errors import DetectionError, RecordingError
-from foa_cli.geometry import Array
+from foa_cli.geometry import Array, apply
 from foa_cli.recording.types import NUM_JOINTS, Skeleton
 
 if TYPE_CHECKING:
@@ -163,10 +163,10 @@ def hands_skeleton(rec: Recording) -> Skeleton:
                                        cfg.hands_depth_band_m))
         if not found:
             continue
-        env_T_cam = rec.to_env(frame.frame_id, frame.stamp_ns)
+        env_T_cam = rec.camera_pose(frame)
         row = np.full((NUM_JOINTS, 3), np.nan)
         for j, p in found.items():
-            row[j] = env_T_cam[:3, :3] @ p + env_T_cam[:3, 3]
+            row[j] = apply(env_T_cam, p)
         stamps.append(frame.stamp_ns)
         rows.append(row)
     finder.close()

@@ -137,7 +137,7 @@ class Pass:
             rec.__dict__["env_frame"] = rec.env_frame_in(self.tf)
         try:
             frame.env_T_cam = self.tf.lookup(rec.env_frame, frame.frame_id, frame.stamp_ns)
-        except KeyError:  # the select stage asks rec.to_env, which says what is missing
+        except KeyError:  # rec.camera_pose asks TF then, and says what is missing
             pass
         if self.skeleton is not None:
             frame.bodies = self.bodies.poses_at(rec, self.tf, frame.stamp_ns, self.gap)

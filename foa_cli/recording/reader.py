@@ -131,7 +131,7 @@ class Recording:
         only until it is decoded: it is most of their bytes).
         """
         if "roles" in self.__dict__:  # (not while the roles are being resolved)
-            small: set[str] = {t for r in self._SMALL_ROLES if (t := self.roles[r].topic)}
+            small = self.small_topics()
             if topics and topics <= small and (self._small is None or topics <= self._small.keys()):
                 if self._small is None:
                     cache: dict[str, list[RawMessage]] = {t: [] for t in small}
@@ -239,6 +239,11 @@ class Recording:
         except KeyError:
             raise self.no_tf_path(frame_id) from None
 
+    def camera_pose(self, frame: Frame) -> np.ndarray:
+        """env_T_cam of a frame: what the one pass handed with it, else from TF. (Asking TF while a pass runs
+        would read the file a second time, beside it.)"""
+        return frame.env_T_cam if frame.env_T_cam is not None else self.to_env(frame.frame_id, frame.stamp_ns)
+
     def no_tf_path(self, frame_id: str) -> RecordingError:
         return RecordingError(f"{self.path}: no TF path from {frame_id!r} to the environment frame "
                               f"{self.env_frame!r}; record /tf_static with the camera's frames")
@@ -306,6 +311,9 @@ class Recording:
     def frames(self, prefetch: int = 4) -> Iterator[Frame]:
         """Colour frames with their depth, decoded ``prefetch`` frames ahead in a thread.
 
+        When nothing has been read yet, this is the one pass over the file
+        (recording/onepass.py): the small topics come from the same read, and
+        each frame brings its camera pose, the bodies and its recorded boxes.
         Decompression and decoding release the GIL, so reading overlaps with
         what the caller does with each frame; at most ``prefetch`` frames wait.
         """

@@ -92,7 +92,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     frames: list[int] = []
     for i, frame in enumerate(_frames(rec)):
         frames.append(frame.stamp_ns)
-        env_T_cam = frame.env_T_cam if frame.env_T_cam is not None else rec.to_env(frame.frame_id, frame.stamp_ns)
+        env_T_cam = rec.camera_pose(frame)
         if frame.bodies is None and skeleton is None and rec.skeleton_from_topic() and i == 0:
             skeleton = _optional_skeleton(rec)  # frames not from a pass: the skeleton was read before
         poses = _poses(rec, skeleton, frame, gap)
