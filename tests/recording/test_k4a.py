@@ -145,8 +145,11 @@ def test_raw_colour_modes_become_images(mode: str, tmp_path: Path) -> None:
     sensor_msgs/Image: the red patch is red, where it was drawn."""
     from foa_cli.config import load_config
     from foa_cli.recording.reader import Recording
+    from foa_cli.synth import k4a_mkv
 
-    src = make_mkv(tmp_path / "raw.mkv", _calibration_json(), mode=mode)
+    k = np.array([[610.0, 0.0, 640.0], [0.0, 610.0, 360.0], [0.0, 0.0, 1.0]])
+    calibration = k4a_mkv.calibration_json(k, np.zeros(8), np.eye(4))  # (no shared fixtures needed)
+    src = make_mkv(tmp_path / "raw.mkv", calibration, mode=mode)
     out = tmp_path / "raw.mcap"
     import_k4a(src, out, "Pick up the red box.", hands="none")
     rec = Recording(out, load_config().recording)
