@@ -153,11 +153,19 @@ detect:
   location: points             # (str) points: voxels occupied by the target's points; centroid: the voxel of each detection's mean (the paper)
   min_voxel_points: 8          # (int) points of one detection that make a voxel occupied (location: points)
   # Contact (the grasp is the first moment the hand touches the target, the release the last; see the README):
-  # The fingertip meets the object somewhere between two moments that the recording shows: where the hand tip first
-  # comes within closure_m of the distance to the target's surface (its depth points, the unseen back mirrored) at
-  # which it then holds the object, and where the hand's approach ends (its departure begins, for the release).
-  # window: the middle of the two (detect.json gives both as "window"); surface: the first; stillness: the second.
-  contact: window              # (str) window | surface | stillness
+  # surface: where the hand tip crossed the target's surface, when the target is round at the hand's height (a
+  # vertical cylinder or a sphere fitted to its depth points: cups, bottles, fruit) and the tip rests inside it; where the approach
+  # ended (the departure began, for the release), when it rests on or outside it. Where the target is not round
+  # (a door's handle), the fingertip meets it somewhere between two moments the recording shows: where the tip first
+  # comes within closure_m of the distance to the surface (its depth points, the back mirrored) at which it then
+  # holds it, and where the approach ends; the middle of the two is taken (detect.json's "window" gives both).
+  # window: always the middle; stillness: always the approach's end.
+  contact: surface             # (str) surface | window | stillness
+  slice_half_m: 0.02           # (float) the target's cross-section at the hand's height: its depth points this far above and below the tip
+  slice_top_m: 0.01            # (float) the target's top this deep is left out of its cross-section (a rim or lid seen from above)
+  slice_min_points: 20         # (int) points a shape needs to be fitted
+  round_max_radius_m: 0.15     # (float) a cross-section is round if its circle is at most this wide (what one hand grasps) ...
+  round_max_ratio: 1.6         # (float) ... and at most this many times the half-width of the arc the camera sees (a flat face fits a far wider circle)
   surface_ray_m: 0.015         # (float) surface points this near the camera's line of sight through the tip say whether it is inside
   surface_window_s: 1.5        # (float) the crossing is looked for this far from the hold
   hold_s: 0.15                 # (float) the hold: this far either side of the stillest moment near Eq. 1's T_i

@@ -139,6 +139,11 @@ class DetectConfig:
     onset: str
     smooth_samples: int
     contact: str
+    slice_half_m: float
+    slice_top_m: float
+    slice_min_points: int
+    round_max_radius_m: float
+    round_max_ratio: float
     surface_ray_m: float
     surface_window_s: float
     hold_s: float
@@ -303,6 +308,8 @@ def _check_ranges(cfg: Config) -> None:
                 "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.measure.depth_band_m": cfg.select.measure.depth_band_m,
                 "select.foa.weak_radius_m": cfg.select.foa.weak_radius_m, "select.foa.weak_gap_s": cfg.select.foa.weak_gap_s}
     positive["recording.hands_depth_band_m"] = rec.hands_depth_band_m
+    for key in ("slice_half_m", "slice_min_points", "round_max_radius_m", "round_max_ratio"):
+        positive[f"detect.{key}"] = getattr(cfg.detect, key)
     positive["recording.hands_window_px"] = rec.hands_window_px
     for key, number in positive.items():
         if not number > 0:

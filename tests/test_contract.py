@@ -59,7 +59,8 @@ def test_a_deleted_output_reruns_its_stage(ran: Path, capsys: pytest.CaptureFixt
 def test_an_edited_output_reruns_its_stage(ran: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     path = ran / NAME / "detect.json"
     original = path.read_bytes()
-    path.write_bytes(original.replace(b'"contact_rule": "window"', b'"contact_rule": "edited"'))
+    assert b'"contact_rule": "surface"' in original
+    path.write_bytes(original.replace(b'"contact_rule": "surface"', b'"contact_rule": "edited"'))
     rewritten = _rerun(capsys, monkeypatch, ran, "--debug")
     assert "detect.json" in rewritten and not {"select.json", "select.npz", "detections.npz"} & rewritten
     assert path.read_bytes() == original

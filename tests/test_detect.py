@@ -168,9 +168,13 @@ def test_the_grasp_is_found_at_contact_not_where_the_deceleration_ends(cfg: Conf
     loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.04)
     assert rest - touch >= 0.24  # they differ by a quarter of a second
     grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect), cfg.detect).grasp
-    assert grasp is not None and grasp.kind == "grasp" and grasp.rule == "window"
-    assert abs(grasp.event_ns / S - touch) <= 0.15
-    assert grasp.window_ns[0] / S == pytest.approx(touch, abs=0.06)  # the surface's reach is the contact itself
+    assert grasp is not None and grasp.kind == "grasp" and grasp.rule == "surface"  # a round cup: its surface's crossing
+    assert abs(grasp.event_ns / S - touch) <= 0.05
+    # Without the cup's round section (contact: window), the middle of the surface's reach and the approach's end.
+    window = dataclasses.replace(cfg.detect, contact="window")
+    middle = choose(candidates(loc, frames, hand_t, hands, window), window).grasp
+    assert middle is not None and middle.rule == "window" and abs(middle.event_ns / S - touch) <= 0.15
+    assert middle.window_ns[0] / S == pytest.approx(touch, abs=0.06)  # the surface's reach is the contact itself
     # The rule it replaced, the end of the approach, misses contact by about the difference.
     still = dataclasses.replace(cfg.detect, contact="stillness")
     late = choose(candidates(loc, frames, hand_t, hands, still), still).grasp
@@ -180,8 +184,8 @@ def test_the_grasp_is_found_at_contact_not_where_the_deceleration_ends(cfg: Conf
 def test_a_hand_that_stops_on_the_surface_is_in_contact_when_it_stops(cfg: Config) -> None:
     loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.0)
     grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect), cfg.detect).grasp
-    assert grasp is not None
-    assert abs(grasp.event_ns / S - touch) <= 0.15
+    assert grasp is not None and grasp.rule == "surface"
+    assert abs(grasp.event_ns / S - touch) <= 0.1
 
 
 def test_the_slide_template_gets_the_hands_direction_and_distance() -> None:
@@ -194,3 +198,26 @@ def test_the_slide_template_gets_the_hands_direction_and_distance() -> None:
     assert params["distance"] == pytest.approx(0.3, abs=0.01)
     assert params["direction"] == pytest.approx([0.0, 1.0, 0.0], abs=0.02)
     assert position_parameters("slide", np.full((3, 3), np.nan), 0.05) == {"direction": None, "distance": None}
+
+
+def test_a_cups_seen_arc_gives_its_round_section_and_a_door_none(cfg: Config) -> None:
+    from foa_cli.stages.detect.contact import round_section
+
+    rng = np.random.default_rng(1)
+    cam = np.zeros(3)
+    centre, radius = np.array([1.0, 0.1]), 0.045
+    theta = rng.uniform(-1.2, 1.2, 400)  # the front arc the camera sees, with 2 mm of depth noise
+    arc = np.column_stack([centre[0] - radius * np.cos(theta), centre[1] + radius * np.sin(theta), rng.uniform(0.75, 0.85, 400)])
+    arc[:, 0] += rng.normal(0, 0.002, 400)
+    section = round_section(arc, cam, 0.8, cfg.detect)
+    assert section is not None
+    assert section.radius == pytest.approx(radius, abs=0.005) and np.linalg.norm(section.centre - centre) < 0.005
+    back = np.array([[centre[0] + radius + 0.01, centre[1], 0.8], [centre[0] + radius - 0.02, centre[1], 0.8]])
+    assert section.signed_distance(back) == pytest.approx([0.01, -0.02], abs=0.005)  # the unseen back, outside and inside
+    door = np.column_stack([np.full(400, 1.2) + rng.normal(0, 0.002, 400), rng.uniform(-0.3, 0.3, 400), rng.uniform(0.7, 0.9, 400)])
+    assert round_section(door, cam, 0.8, cfg.detect) is None
+    # An apple's front (a sphere seen from the camera): a sphere fits it better than any slice's circle.
+    u = rng.uniform(-1.2, 1.2, (2, 600))
+    ball = np.array([1.0, -0.1, 0.8]) + 0.04 * np.column_stack([-np.cos(u[0]) * np.cos(u[1]), np.sin(u[0]) * np.cos(u[1]), np.sin(u[1])])
+    apple = round_section(ball + rng.normal(0, 0.001, ball.shape), cam, 0.81, cfg.detect)
+    assert apple is not None and len(apple.centre) == 3 and apple.radius == pytest.approx(0.04, abs=0.003)

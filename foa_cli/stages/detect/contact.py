@@ -2,12 +2,14 @@
 
 The grasp is the first moment the hand touches the target, the release the
 last (see the README). The dwell and the approach's end come from the hand
-alone; the surface's reach from the hand tip's signed distance to the
-target's depth points, the unseen back mirrored.
+alone; the surface's crossing from the hand tip's signed distance to the
+target's surface: a round target's cross-section fitted to its depth points
+(:func:`round_section`), else its depth points with the unseen back mirrored.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
@@ -194,6 +196,113 @@ def signed_distance(tips: Array, surface: Array, cam: Array, ray_radius: float) 
     inside = (lo <= depth) & (depth <= hi)
     out[ok] = np.where(inside, -1.0, 1.0) * dist.min(axis=1)
     return out
+
+
+@dataclass(frozen=True)
+class Section:
+    """A round target's surface near the hand: a vertical cylinder (a circle in xy, over its points' height span) or a sphere."""
+
+    centre: Array  # xy (cylinder) or xyz (sphere)
+    radius: float
+    z_range: tuple[float, float]
+
+    def signed_distance(self, tips: Array) -> Array:
+        """Each tip's distance to the target's surface (m), negative inside it; NaN where the tip is unknown."""
+        if len(self.centre) == 3:
+            result: Array = np.linalg.norm(tips - self.centre, axis=1) - self.radius
+            return result
+        radial = np.linalg.norm(tips[:, :2] - self.centre, axis=1) - self.radius
+        dz = np.maximum(np.maximum(self.z_range[0] - tips[:, 2], tips[:, 2] - self.z_range[1]), 0.0)
+        inside = (radial <= 0) & (dz <= 0)
+        outside: Array = np.hypot(np.maximum(radial, 0.0), dz)
+        return np.where(inside, radial, outside)
+
+
+def fit_sphere(points: Array) -> tuple[Array, float, float]:
+    """The least-squares circle (2D points) or sphere (3D) by Kasa's algebraic fit: centre, radius, RMS residual (m)."""
+    a = np.column_stack([2 * points, np.ones(len(points))])
+    sol = np.linalg.lstsq(a, (points * points).sum(axis=1), rcond=None)[0]
+    centre = sol[:-1]
+    radius = float(np.sqrt(max(float(sol[-1] + centre @ centre), 0.0)))
+    residual = float(np.sqrt(np.mean((np.linalg.norm(points - centre, axis=1) - radius) ** 2)))
+    return centre, radius, residual
+
+
+def round_section(points: Array, cam: Array, height: float, cfg: DetectConfig) -> Optional[Section]:
+    """The target's surface where the hand holds it, as a vertical cylinder or a sphere, when it is round; else None.
+
+    Cups, bottles and bowls are cylinders, fruit spheres: what a hand grasps
+    is round in a horizontal slice. The camera sees the front; the shape
+    fitted to it closes the back that the hand touches. Two shapes are
+    fitted, and the one with the smaller residual is kept: a circle to the
+    points within ``slice_half_m`` of ``height`` (the hand's), the top
+    ``slice_top_m`` left out (a rim or lid seen from above), and a sphere to
+    all of them. The shape is round when its centre lies behind its points,
+    and it is at most ``round_max_radius_m`` and ``round_max_ratio`` times the
+    seen points' half-width: a flat face (a door) fits a far wider one.
+    """
+    top = float(points[:, 2].max())
+    band = points[(np.abs(points[:, 2] - height) <= cfg.slice_half_m) & (points[:, 2] < top - cfg.slice_top_m)]
+    fits: list[tuple[float, Array, float, Array]] = []
+    if len(band) >= cfg.slice_min_points:
+        centre, radius, residual = fit_sphere(band[:, :2])
+        fits.append((residual, centre, radius, band))
+    if len(points) >= cfg.slice_min_points:
+        centre, radius, residual = fit_sphere(points)
+        fits.append((residual, centre, radius, points))
+    if not fits:
+        return None
+    _, centre, radius, seen = min(fits, key=lambda f: f[0])
+    view = centre[:2] - cam[:2]
+    dist = float(np.linalg.norm(view))
+    if not np.isfinite(radius) or dist < 1e-6:
+        return None
+    view = view / dist
+    half = float(np.ptp(seen[:, :2] @ np.array([-view[1], view[0]]))) / 2
+    behind = float(np.median((seen[:, :2] - cam[:2]) @ view)) < dist
+    if not behind or radius > cfg.round_max_radius_m or radius > cfg.round_max_ratio * half:
+        return None
+    return Section(centre, radius, (float(points[:, 2].min()), top))
+
+
+def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets: NDArray[np.int64], loc: Locations,
+                     grasp: bool, cfg: DetectConfig) -> Optional[float]:
+    """When the tip met a round target's surface before the hold at ``still`` (grasp), or left it after (release).
+
+    A tip that rests inside the surface (the fingers closed on past first
+    touch) met it where it crossed it; one that rests on or outside it
+    (the tracker's hand tip sits off the fingertip) touched it as the hand
+    stopped: ``approach``, the approach's end (or the departure's start).
+    The crossing is kept on the side of it where contact lies, within
+    ``closure_max_s``. None when the target is not round at the hand's height or its surface is unknown.
+    """
+    keep = np.isin(loc.surf_det, dets)
+    if keep.sum() < cfg.slice_min_points or not len(loc.det_cam):
+        return None
+    points = loc.surf_xyz[keep].astype(np.float64)
+    cam = np.median(loc.det_cam[dets], axis=0)
+    hold = np.abs(secs - secs[still]) <= cfg.hold_s
+    section = round_section(points, cam, float(np.median(tips[hold, 2])), cfg)
+    if section is None:
+        return None
+    span = np.flatnonzero(np.abs(secs - secs[still]) <= cfg.surface_window_s)
+    s = np.full(len(secs), np.nan)
+    s[span] = median_filter(section.signed_distance(tips[span]), cfg.smooth_samples)
+    if float(np.nanmedian(s[hold])) >= 0:
+        return approach
+    step = -1 if grasp else 1
+    k = still if s[still] <= 0 else int(np.flatnonzero(hold)[np.nanargmin(s[hold])])
+    while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= 0:
+        k += step
+    j = k + step
+    if not (0 <= j < len(s)) or not np.isfinite(s[j]):
+        return approach
+    a = s[j] / max(s[j] - s[k], 1e-9)  # the crossing of the surface between the last sample out and the first in
+    crossed = float(secs[j] + a * (secs[k] - secs[j]))
+    # Contact begins no later than the hand's rest, and ends no earlier than its departure.
+    if grasp:
+        return float(np.clip(crossed, approach - cfg.closure_max_s, approach))
+    return float(np.clip(crossed, approach, approach + cfg.closure_max_s))
 
 
 def surface_reach(secs: Array, tips: Array, still: int, dets: NDArray[np.int64], loc: Locations, grasp: bool,

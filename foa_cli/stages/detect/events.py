@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from foa_cli.config import DetectConfig
 from foa_cli.geometry import Array
-from foa_cli.stages.detect.contact import dwell, median_filter, near_run, surface_reach
+from foa_cli.stages.detect.contact import dwell, median_filter, near_run, surface_crossing, surface_reach
 from foa_cli.stages.detect.locations import Locations
 
 HANDS = ("left", "right")
@@ -160,19 +160,27 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
     if kind != "unrelated" and cfg.contact != "stillness":
         # The object at rest: before a grasp, after a release (the paper's assumption 2: it does not move by itself).
         side = dets[loc.det_stamp_ns[dets] < t] if kind == "grasp" else dets[loc.det_stamp_ns[dets] > t]
-        touch = surface_reach(secs, pos, still, side, loc, kind == "grasp", cfg)
-        if touch is not None:
-            # The fingertip meets the object between reaching the surface and the hand's rest; which, the
-            # recording cannot tell (see the README): surface takes the first, window the middle.
-            # The fingers close (or open) within closure_max_s of the hand's rest: a crossing farther off is cut to it.
-            touch = float(np.clip(touch, kin - cfg.closure_max_s, kin + cfg.closure_max_s))
+        touch, rule = None, cfg.contact
+        if cfg.contact == "surface":
+            touch = surface_crossing(secs, pos, still, kin, side, loc, kind == "grasp", cfg)
+        if touch is None:
+            # Not round where the hand holds it (a door, a handle): the fingertip meets it between reaching the
+            # surface and the hand's rest; which, the recording cannot tell (see the README): the middle.
+            touch = surface_reach(secs, pos, still, side, loc, kind == "grasp", cfg)
+            if touch is not None:
+                # The fingers close (or open) within closure_max_s of the hand's rest: a crossing farther off is cut to it.
+                touch = float(np.clip(touch, kin - cfg.closure_max_s, kin + cfg.closure_max_s))
+                window = (min(touch, kin), max(touch, kin))
+                touch, rule = 0.5 * (window[0] + window[1]), "window"
+        else:
             window = (min(touch, kin), max(touch, kin))
-            event = touch if cfg.contact == "surface" else 0.5 * (window[0] + window[1])
-            rule = cfg.contact
+        if touch is not None:
             if kind == "grasp":
-                start = min(event, float(secs[still]))
+                start = min(touch, float(secs[still]))
             else:
-                end = max(event, float(secs[still]))
+                end = max(touch, float(secs[still]))
+        else:
+            rule = "approach"
     base = int(st[0])
     span = (base + int(round(window[0] * 1e9)), base + int(round(window[1] * 1e9)))
     return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, base + int(round(start * 1e9)), base + int(round(end * 1e9)), float(d[i]), pb, pa, kind,

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: f7064b43143c3e86
+inputs_sha256: 65d28c97e65a7a9b
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

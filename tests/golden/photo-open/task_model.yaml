@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 188812dc199d3e5a
+inputs_sha256: c0e6ea45008a4913
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 5ef0f8034201d92f
+inputs_sha256: b3bbc63964478296
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -14,8 +14,8 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000002311113262
-    t: 2.311113
+    stamp_ns: 1760000002159181308
+    t: 2.159181
     location:
     - 7
     - -1
@@ -25,8 +25,8 @@ tasks:
     - -0.0985
     - 0.8444
   release:
-    stamp_ns: 1760000004859527169
-    t: 4.859527
+    stamp_ns: 1760000004917645756
+    t: 4.917646
     location:
     - 5
     - 2
@@ -36,12 +36,15 @@ tasks:
     - 0.4175
     - 0.833
   waypoints:
-  - - 1.0625
-    - -0.1054
-    - 0.8016
-  - - 1.0435
-    - -0.0636
-    - 0.8307
+  - - 1.0793
+    - -0.1202
+    - 0.8214
+  - - 1.0502
+    - -0.086
+    - 0.7917
+  - - 1.0443
+    - -0.0426
+    - 0.8511
   - - 1.0122
     - -0.0093
     - 0.8722
@@ -75,6 +78,6 @@ tasks:
   - - 0.801
     - 0.4459
     - 0.8077
-  - - 0.8042
-    - 0.4346
-    - 0.801
+  - - 0.8234
+    - 0.434
+    - 0.8228

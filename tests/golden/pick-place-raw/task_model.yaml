@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: bdb8f68f25e46221
+inputs_sha256: 67f0ddb9f5f4411a
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
@@ -14,8 +14,8 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000001915372012
-    t: 1.915372
+    stamp_ns: 1760000001879666667
+    t: 1.879667
     location:
     - 6
     - -2
@@ -25,8 +25,8 @@ tasks:
     - -0.1773
     - 0.8071
   release:
-    stamp_ns: 1760000004729666667
-    t: 4.729667
+    stamp_ns: 1760000004879666667
+    t: 4.879667
     location:
     - 5
     - -3
@@ -36,9 +36,9 @@ tasks:
     - -0.4032
     - 0.8095
   waypoints:
-  - - 1.0806
-    - -0.1936
-    - 0.8046
+  - - 1.094
+    - -0.1944
+    - 0.8416
   - - 1.0498
     - -0.2237
     - 0.8602
@@ -63,6 +63,6 @@ tasks:
   - - 0.8419
     - -0.4214
     - 0.8172
-  - - 0.84
-    - -0.4304
-    - 0.8084
+  - - 0.8631
+    - -0.4348
+    - 0.8172
