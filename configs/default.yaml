@@ -164,8 +164,11 @@ detect:
   slice_half_m: 0.02           # (float) the target's cross-section at the hand's height: its depth points this far above and below the tip
   slice_top_m: 0.01            # (float) the target's top this deep is left out of its cross-section (a rim or lid seen from above)
   slice_min_points: 20         # (int) points a shape needs to be fitted
-  round_max_radius_m: 0.15     # (float) a cross-section is round if its circle is at most this wide (what one hand grasps) ...
-  round_max_ratio: 1.6         # (float) ... and at most this many times the half-width of the arc the camera sees (a flat face fits a far wider circle)
+  round_max_radius_m: 0.15     # (float) a shape is round if it is at most this wide (what one hand grasps) ...
+  round_max_ratio: 1.6         # (float) ... and at most this many times the half-width of the points on it (a flat face fits a far wider one)
+  fit_tolerance_m: 0.004       # (float) a point lies on a shape within this (a depth camera's noise at 1-2 m; a detector's box holds more than its object)
+  fit_iterations: 200          # (int) RANSAC samples tried per shape (drawn with a fixed seed)
+  round_min_inliers: 0.4       # (float) a shape is kept only if this share of the points lie on it
   surface_ray_m: 0.015         # (float) surface points this near the camera's line of sight through the tip say whether it is inside
   surface_window_s: 1.5        # (float) the crossing is looked for this far from the hold
   hold_s: 0.15                 # (float) the hold: this far either side of the stillest moment near Eq. 1's T_i
@@ -177,6 +180,7 @@ detect:
   smooth_samples: 3            # (int) median filter over hand-object distance samples
   # The hand's dwell and the approach's end (onset: min-jerk):
   speed_tol_mps: 0.05          # (float) speed jitter tolerated while walking back from the dwell to the approach's peak speed (m/s; above the tracker's moving jitter, 6-9 mm a sample)
+  speed_smooth_s: 0.15         # (float) the speed is averaged over this for the walk: one jittery sample of a real tracker would end it
   max_reach_s: 2.0             # (float) the deceleration fitted is at most this long (a reach lasts about 1 s)
   still_search_s: 1.0          # (float) the dwell is the stillest moment within this of Eq. 1's closest approach (a carried object's centre can pass the voxel's mid-reach)
   still_half_s: 0.15           # (float) stillness is the tip's spread over this either side of a sample

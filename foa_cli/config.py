@@ -144,6 +144,9 @@ class DetectConfig:
     slice_min_points: int
     round_max_radius_m: float
     round_max_ratio: float
+    fit_tolerance_m: float
+    fit_iterations: int
+    round_min_inliers: float
     surface_ray_m: float
     surface_window_s: float
     hold_s: float
@@ -151,6 +154,7 @@ class DetectConfig:
     closure_max_s: float
     noise_k: float
     speed_tol_mps: float
+    speed_smooth_s: float
     max_reach_s: float
     still_search_s: float
     still_half_s: float
@@ -308,7 +312,8 @@ def _check_ranges(cfg: Config) -> None:
                 "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.measure.depth_band_m": cfg.select.measure.depth_band_m,
                 "select.foa.weak_radius_m": cfg.select.foa.weak_radius_m, "select.foa.weak_gap_s": cfg.select.foa.weak_gap_s}
     positive["recording.hands_depth_band_m"] = rec.hands_depth_band_m
-    for key in ("slice_half_m", "slice_min_points", "round_max_radius_m", "round_max_ratio"):
+    for key in ("slice_half_m", "slice_min_points", "round_max_radius_m", "round_max_ratio", "fit_tolerance_m", "fit_iterations",
+                "round_min_inliers"):
         positive[f"detect.{key}"] = getattr(cfg.detect, key)
     positive["recording.hands_window_px"] = rec.hands_window_px
     for key, number in positive.items():

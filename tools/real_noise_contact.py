@@ -53,7 +53,7 @@ def trial(rng: np.random.Generator, noise: list[np.ndarray], overshoot: float, h
     n = len(stamps)
     loc = Locations(stamps, np.full(n, radius), np.arange(n), np.tile(np.floor(centre / 0.15).astype(np.int64), (n, 1)),
                     np.tile(centre - np.array([radius * 0.8, 0, 0]), (n, 1)), np.repeat(np.arange(n), len(front)),
-                    np.tile(front + rng.normal(0, 0.002, front.shape), (n, 1)), np.zeros((n, 3)))
+                    np.tile(front, (n, 1)) + rng.normal(0, 0.002, (n * len(front), 3)), np.zeros((n, 3)))  # each frame's own depth noise
     hand_t = np.arange(0, 6 * S, int(S / hz))
     rest_x = centre[0] + radius - overshoot
     s = np.clip((hand_t / S - t0) / dur, 0, 1)

@@ -61,6 +61,10 @@ def _reach_end(t: Array, e: Array, lo: int, hi: int, start: bool, cfg: DetectCon
     guess = float(t[lo])
     # The deceleration: back from the dwell to the approach's peak speed (one min-jerk segment's second half).
     speed = -np.gradient(e, t)
+    # Smoothed over speed_smooth_s, so one jittery sample does not end the walk (a real tracker's noise is heavy-tailed).
+    width = int(round(cfg.speed_smooth_s / float(np.median(np.diff(t))))) // 2 * 2 + 1 if len(t) > 1 else 1
+    if 1 < width <= len(speed):
+        speed = np.convolve(np.pad(speed, width // 2, mode="edge"), np.ones(width) / width, mode="valid")
     a = lo
     while a > 0 and t[a - 1] >= guess - cfg.max_reach_s and speed[a - 1] >= speed[a] - cfg.speed_tol_mps:
         a -= 1
@@ -228,41 +232,74 @@ def fit_sphere(points: Array) -> tuple[Array, float, float]:
     return centre, radius, residual
 
 
+def fit_robust(points: Array, cfg: DetectConfig) -> Optional[tuple[Array, float, float, NDArray[np.bool_]]]:
+    """A circle (2D points) or sphere (3D) fitted by RANSAC, then by least squares to its inliers; or None.
+
+    A detector's box holds more than its object (the table, what stands
+    behind), so the shape is the one that the most points lie on within
+    ``fit_tolerance_m``, of a radius from 1 cm to ``round_max_radius_m``,
+    tried on ``fit_iterations`` minimal samples drawn with a fixed seed (the
+    same points give the same shape). Returns centre, radius, the inliers'
+    RMS residual and the inliers, or None when fewer than ``round_min_inliers``
+    of the points lie on any shape.
+    """
+    rng = np.random.default_rng(0)
+    n, dim = points.shape
+    best: Optional[NDArray[np.bool_]] = None
+    for _ in range(cfg.fit_iterations):
+        centre, radius, _ = fit_sphere(points[rng.choice(n, dim + 1, replace=False)])
+        if not 0.01 <= radius <= cfg.round_max_radius_m:
+            continue
+        inliers = np.abs(np.linalg.norm(points - centre, axis=1) - radius) <= cfg.fit_tolerance_m
+        if best is None or inliers.sum() > best.sum():
+            best = inliers
+    if best is None or best.sum() < max(dim + 1, cfg.round_min_inliers * n):
+        return None
+    inliers = best
+    for _ in range(3):  # least squares to the inliers, and the inliers of that, till it settles
+        centre, radius, residual = fit_sphere(points[inliers])
+        inliers = np.abs(np.linalg.norm(points - centre, axis=1) - radius) <= cfg.fit_tolerance_m
+        if inliers.sum() < dim + 1:
+            return None
+    return centre, radius, residual, inliers
+
+
 def round_section(points: Array, cam: Array, height: float, cfg: DetectConfig) -> Optional[Section]:
     """The target's surface where the hand holds it, as a vertical cylinder or a sphere, when it is round; else None.
 
     Cups, bottles and bowls are cylinders, fruit spheres: what a hand grasps
     is round in a horizontal slice. The camera sees the front; the shape
     fitted to it closes the back that the hand touches. Two shapes are
-    fitted, and the one with the smaller residual is kept: a circle to the
-    points within ``slice_half_m`` of ``height`` (the hand's), the top
-    ``slice_top_m`` left out (a rim or lid seen from above), and a sphere to
-    all of them. The shape is round when its centre lies behind its points,
-    and it is at most ``round_max_radius_m`` and ``round_max_ratio`` times the
-    seen points' half-width: a flat face (a door) fits a far wider one.
+    fitted (:func:`fit_robust`), and the one whose inliers lie nearer it is
+    kept: a circle to the points within ``slice_half_m`` of ``height`` (the
+    hand's), the top ``slice_top_m`` left out (a rim or lid seen from above),
+    and a sphere to all of them. The shape is round when its centre lies
+    behind its points, and it is at most ``round_max_ratio`` times the seen
+    points' half-width: a flat face (a door) fits a far wider one.
     """
+    points = points[np.linspace(0, len(points) - 1, min(len(points), _SURFACE_MAX)).astype(np.int64)]
     top = float(points[:, 2].max())
     band = points[(np.abs(points[:, 2] - height) <= cfg.slice_half_m) & (points[:, 2] < top - cfg.slice_top_m)]
     fits: list[tuple[float, Array, float, Array]] = []
-    if len(band) >= cfg.slice_min_points:
-        centre, radius, residual = fit_sphere(band[:, :2])
-        fits.append((residual, centre, radius, band))
-    if len(points) >= cfg.slice_min_points:
-        centre, radius, residual = fit_sphere(points)
-        fits.append((residual, centre, radius, points))
+    for seen, dims in ((band, 2), (points, 3)):
+        if len(seen) >= cfg.slice_min_points and (fit := fit_robust(seen[:, :dims], cfg)) is not None:
+            centre, radius, residual, inliers = fit
+            fits.append((residual, centre, radius, seen[inliers]))
     if not fits:
         return None
     _, centre, radius, seen = min(fits, key=lambda f: f[0])
     view = centre[:2] - cam[:2]
     dist = float(np.linalg.norm(view))
-    if not np.isfinite(radius) or dist < 1e-6:
+    if dist < 1e-6:
         return None
     view = view / dist
     half = float(np.ptp(seen[:, :2] @ np.array([-view[1], view[0]]))) / 2
     behind = float(np.median((seen[:, :2] - cam[:2]) @ view)) < dist
-    if not behind or radius > cfg.round_max_radius_m or radius > cfg.round_max_ratio * half:
+    if not behind or radius > cfg.round_max_ratio * half:
         return None
-    return Section(centre, radius, (float(points[:, 2].min()), top))
+    # A cylinder spans the heights of the points on it, not only the slice's.
+    wall = points[np.abs(np.linalg.norm(points[:, :2] - centre[:2], axis=1) - radius) <= cfg.fit_tolerance_m] if len(centre) == 2 else seen
+    return Section(centre, radius, (float(wall[:, 2].min()), float(wall[:, 2].max())))
 
 
 def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets: NDArray[np.int64], loc: Locations,

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 65d28c97e65a7a9b
+inputs_sha256: 1da7a89beb62c010
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -13,8 +13,8 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000005029847382
-    t: 5.029847
+    stamp_ns: 1760000005059847382
+    t: 5.059847
     location:
     - 8
     - -5
@@ -36,13 +36,13 @@ tasks:
     - 0.8188
   circle:
     centre:
-    - 0.6753
-    - -0.8194
-    - 0.8634
-    radius: 0.6073
+    - 0.6758
+    - -0.8186
+    - 0.8636
+    radius: 0.6064
     axis:
-    - 0.027
-    - 0.0482
-    - -0.9985
-    angle: 1.2733
+    - -0.0269
+    - -0.048
+    - 0.9985
+    angle: 1.2872
     rms_m: 0.01

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: c0e6ea45008a4913
+inputs_sha256: fd70253b163c697e
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -13,8 +13,8 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000004542404147
-    t: 4.542404
+    stamp_ns: 1760000004602404147
+    t: 4.602404
     location:
     - 14
     - -9
@@ -24,8 +24,8 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007147774460
-    t: 7.147774
+    stamp_ns: 1760000007137774460
+    t: 7.137774
     location:
     - 9
     - -6
@@ -36,13 +36,13 @@ tasks:
     - 0.9758
   circle:
     centre:
-    - 1.5182
-    - -1.501
-    - 0.9886
-    radius: 0.6821
+    - 1.5188
+    - -1.4998
+    - 0.9851
+    radius: 0.6807
     axis:
-    - 0.0143
-    - 0.0214
-    - 0.9997
-    angle: 1.1491
-    rms_m: 0.0076
+    - -0.0116
+    - -0.0168
+    - -0.9998
+    angle: 1.1416
+    rms_m: 0.0078

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: b3bbc63964478296
+inputs_sha256: 37fe021e6d566e56
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -25,8 +25,8 @@ tasks:
     - -0.0985
     - 0.8444
   release:
-    stamp_ns: 1760000004917645756
-    t: 4.917646
+    stamp_ns: 1760000004917569250
+    t: 4.917569
     location:
     - 5
     - 2

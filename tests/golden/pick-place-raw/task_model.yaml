@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 67f0ddb9f5f4411a
+inputs_sha256: 91ee1a6760bb7157
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
@@ -14,8 +14,8 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000001879666667
-    t: 1.879667
+    stamp_ns: 1760000001889390819
+    t: 1.889391
     location:
     - 6
     - -2
@@ -25,8 +25,8 @@ tasks:
     - -0.1773
     - 0.8071
   release:
-    stamp_ns: 1760000004879666667
-    t: 4.879667
+    stamp_ns: 1760000004689666667
+    t: 4.689667
     location:
     - 5
     - -3
@@ -36,12 +36,12 @@ tasks:
     - -0.4032
     - 0.8095
   waypoints:
-  - - 1.094
-    - -0.1944
-    - 0.8416
-  - - 1.0498
-    - -0.2237
-    - 0.8602
+  - - 1.0846
+    - -0.1983
+    - 0.7983
+  - - 1.0595
+    - -0.2142
+    - 0.8387
   - - 1.0092
     - -0.2444
     - 0.8983
@@ -63,6 +63,6 @@ tasks:
   - - 0.8419
     - -0.4214
     - 0.8172
-  - - 0.8631
-    - -0.4348
-    - 0.8172
+  - - 0.8403
+    - -0.4281
+    - 0.8026

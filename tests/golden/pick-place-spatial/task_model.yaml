@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 1d3ded34f2ade5bc
+inputs_sha256: e93589352e48c33f
 recording: pick-place-spatial
 instruction: Okay, so I take the red apple and put it on the other side.
 frame: world
@@ -15,8 +15,8 @@ tasks:
       color: red
   hand: left
   grasp:
-    stamp_ns: 1760000002212632593
-    t: 2.212633
+    stamp_ns: 1760000002268133336
+    t: 2.268133
     location:
     - 5
     - 1
@@ -26,8 +26,8 @@ tasks:
     - 0.178
     - 0.808
   release:
-    stamp_ns: 1760000004979666667
-    t: 4.979667
+    stamp_ns: 1760000004814418722
+    t: 4.814419
     location:
     - 5
     - 2
@@ -37,9 +37,9 @@ tasks:
     - 0.4277
     - 0.8039
   waypoints:
-  - - 0.8768
-    - 0.1757
-    - 0.7994
+  - - 0.8837
+    - 0.1759
+    - 0.7964
   - - 0.8796
     - 0.207
     - 0.8451
@@ -58,6 +58,6 @@ tasks:
   - - 0.9147
     - 0.4345
     - 0.8126
-  - - 0.928
-    - 0.4695
-    - 0.7909
+  - - 0.9168
+    - 0.4344
+    - 0.7854
