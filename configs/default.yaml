@@ -144,6 +144,19 @@ select:
     confusions: {apple: [sports ball, kite, orange, donut, mouse], orange: [sports ball, apple], cup: [vase, wine glass],
                  bottle: [vase]}
 
+  # The target's round shape (select.json's centres, detect's contact): a vertical cylinder (a circle fitted to the
+  # depth points in a slice at the hand's height, or the object's middle) or a sphere, fitted by RANSAC, the one
+  # whose inliers lie nearer it kept. Cups, bottles and bowls are cylinders, fruit spheres.
+  shape:
+    slice_half_m: 0.02         # (float) the cylinder's circle: the depth points this far above and below the slice's height
+    slice_top_m: 0.01          # (float) the object's top this deep is left out of the slice (a rim or lid seen from above)
+    min_points: 20             # (int) points a shape needs to be fitted
+    max_radius_m: 0.15         # (float) a shape is round if it is at most this wide (what one hand grasps) ...
+    max_ratio: 1.6             # (float) ... and at most this many times the half-width of the points on it (a flat face fits a far wider one)
+    tolerance_m: 0.004         # (float) a point lies on a shape within this (a depth camera's noise at 1-2 m; a detector's box holds more than its object)
+    iterations: 200            # (int) RANSAC samples tried per shape (drawn with a fixed seed: the same points give the same shape)
+    min_inliers: 0.4           # (float) a shape is kept only if this share of the points lie on it
+
 detect:
   max_hand_distance_m: 0.2     # (float) Eq. 1 candidates farther than this from the hand tip are ignored (paper III-B-3)
   existence_threshold: 0.5     # (float) existence probability criterion for grasp and release (paper III-B-3)
@@ -161,14 +174,6 @@ detect:
   # holds it, and where the approach ends; the middle of the two is taken (detect.json's "window" gives both).
   # window: always the middle; stillness: always the approach's end.
   contact: surface             # (str) surface | window | stillness
-  slice_half_m: 0.02           # (float) the target's cross-section at the hand's height: its depth points this far above and below the tip
-  slice_top_m: 0.01            # (float) the target's top this deep is left out of its cross-section (a rim or lid seen from above)
-  slice_min_points: 20         # (int) points a shape needs to be fitted
-  round_max_radius_m: 0.15     # (float) a shape is round if it is at most this wide (what one hand grasps) ...
-  round_max_ratio: 1.6         # (float) ... and at most this many times the half-width of the points on it (a flat face fits a far wider one)
-  fit_tolerance_m: 0.004       # (float) a point lies on a shape within this (a depth camera's noise at 1-2 m; a detector's box holds more than its object)
-  fit_iterations: 200          # (int) RANSAC samples tried per shape (drawn with a fixed seed)
-  round_min_inliers: 0.4       # (float) a shape is kept only if this share of the points lie on it
   surface_ray_m: 0.015         # (float) surface points this near the camera's line of sight through the tip say whether it is inside
   surface_window_s: 1.5        # (float) the crossing is looked for this far from the hold
   hold_s: 0.15                 # (float) the hold: this far either side of the stillest moment near Eq. 1's T_i

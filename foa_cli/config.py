@@ -121,9 +121,22 @@ class FoaConfig:
 
 
 @dataclass(frozen=True)
+class ShapeConfig:
+    slice_half_m: float
+    slice_top_m: float
+    min_points: int
+    max_radius_m: float
+    max_ratio: float
+    tolerance_m: float
+    iterations: int
+    min_inliers: float
+
+
+@dataclass(frozen=True)
 class SelectConfig:
     measure: MeasureConfig
     foa: FoaConfig
+    shape: ShapeConfig
 
 
 @dataclass(frozen=True)
@@ -139,14 +152,6 @@ class DetectConfig:
     onset: str
     smooth_samples: int
     contact: str
-    slice_half_m: float
-    slice_top_m: float
-    slice_min_points: int
-    round_max_radius_m: float
-    round_max_ratio: float
-    fit_tolerance_m: float
-    fit_iterations: int
-    round_min_inliers: float
     surface_ray_m: float
     surface_window_s: float
     hold_s: float
@@ -312,9 +317,8 @@ def _check_ranges(cfg: Config) -> None:
                 "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.measure.depth_band_m": cfg.select.measure.depth_band_m,
                 "select.foa.weak_radius_m": cfg.select.foa.weak_radius_m, "select.foa.weak_gap_s": cfg.select.foa.weak_gap_s}
     positive["recording.hands_depth_band_m"] = rec.hands_depth_band_m
-    for key in ("slice_half_m", "slice_min_points", "round_max_radius_m", "round_max_ratio", "fit_tolerance_m", "fit_iterations",
-                "round_min_inliers"):
-        positive[f"detect.{key}"] = getattr(cfg.detect, key)
+    for key in ("slice_half_m", "min_points", "max_radius_m", "max_ratio", "tolerance_m", "iterations", "min_inliers"):
+        positive[f"select.shape.{key}"] = getattr(cfg.select.shape, key)
     positive["recording.hands_window_px"] = rec.hands_window_px
     for key, number in positive.items():
         if not number > 0:

@@ -53,7 +53,7 @@ def _scene(grasp_s: float = 3.0, release_s: float = 6.0) -> tuple[Locations, np.
 
 def test_grasp_and_release_are_found_where_contact_begins_and_ends(cfg: Config) -> None:
     loc, frames, hand_t, hands = _scene()
-    result = choose(candidates(loc, frames, hand_t, hands, cfg.detect), cfg.detect)
+    result = choose(candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect)
     assert result.grasp is not None and result.release is not None
     assert result.grasp.hand == "right" and result.release.hand == "right"
     assert result.grasp.event_ns / S == pytest.approx(3.0, abs=0.1)
@@ -65,13 +65,13 @@ def test_grasp_and_release_are_found_where_contact_begins_and_ends(cfg: Config) 
 def test_a_hand_farther_than_the_threshold_gives_no_candidate(cfg: Config) -> None:
     loc, frames, hand_t, hands = _scene()
     far = {"left": hands["left"], "right": hands["right"] + np.array([0.0, 0.0, 0.3])}
-    assert candidates(loc, frames, hand_t, far, cfg.detect) == []
+    assert candidates(loc, frames, hand_t, far, cfg.detect, cfg.select.shape) == []
 
 
 def test_a_voxel_needs_more_than_one_detection(cfg: Config) -> None:
     loc, frames, hand_t, hands = _scene()
     one = Locations(loc.det_stamp_ns[:1], loc.det_extent[:1], loc.obs_det[:1], loc.obs_voxel[:1], loc.obs_centroid[:1])
-    assert candidates(one, frames, hand_t, hands, cfg.detect) == []
+    assert candidates(one, frames, hand_t, hands, cfg.detect, cfg.select.shape) == []
 
 
 def test_existence_smoothing_keeps_its_level() -> None:
@@ -167,23 +167,23 @@ def _reach_scene(overshoot: float) -> tuple[Locations, np.ndarray, np.ndarray, d
 def test_the_grasp_is_found_at_contact_not_where_the_deceleration_ends(cfg: Config) -> None:
     loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.04)
     assert rest - touch >= 0.24  # they differ by a quarter of a second
-    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect), cfg.detect).grasp
+    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect).grasp
     assert grasp is not None and grasp.kind == "grasp" and grasp.rule == "surface"  # a round cup: its surface's crossing
     assert abs(grasp.event_ns / S - touch) <= 0.05
     # Without the cup's round section (contact: window), the middle of the surface's reach and the approach's end.
     window = dataclasses.replace(cfg.detect, contact="window")
-    middle = choose(candidates(loc, frames, hand_t, hands, window), window).grasp
+    middle = choose(candidates(loc, frames, hand_t, hands, window, cfg.select.shape), window).grasp
     assert middle is not None and middle.rule == "window" and abs(middle.event_ns / S - touch) <= 0.15
     assert middle.window_ns[0] / S == pytest.approx(touch, abs=0.06)  # the surface's reach is the contact itself
     # The rule it replaced, the end of the approach, misses contact by about the difference.
     still = dataclasses.replace(cfg.detect, contact="stillness")
-    late = choose(candidates(loc, frames, hand_t, hands, still), still).grasp
+    late = choose(candidates(loc, frames, hand_t, hands, still, cfg.select.shape), still).grasp
     assert late is not None and late.event_ns / S - touch >= 0.18
 
 
 def test_a_hand_that_stops_on_the_surface_is_in_contact_when_it_stops(cfg: Config) -> None:
     loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.0)
-    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect), cfg.detect).grasp
+    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect).grasp
     assert grasp is not None and grasp.rule == "surface"
     assert abs(grasp.event_ns / S - touch) <= 0.1
 
@@ -201,7 +201,7 @@ def test_the_slide_template_gets_the_hands_direction_and_distance() -> None:
 
 
 def test_a_cups_seen_arc_gives_its_round_section_and_a_door_none(cfg: Config) -> None:
-    from foa_cli.stages.detect.contact import round_section
+    from foa_cli.stages.select.shape import round_shape
 
     rng = np.random.default_rng(1)
     cam = np.zeros(3)
@@ -209,15 +209,15 @@ def test_a_cups_seen_arc_gives_its_round_section_and_a_door_none(cfg: Config) ->
     theta = rng.uniform(-1.2, 1.2, 400)  # the front arc the camera sees, with 2 mm of depth noise
     arc = np.column_stack([centre[0] - radius * np.cos(theta), centre[1] + radius * np.sin(theta), rng.uniform(0.75, 0.85, 400)])
     arc[:, 0] += rng.normal(0, 0.002, 400)
-    section = round_section(arc, cam, 0.8, cfg.detect)
+    section = round_shape(arc, cam, 0.8, cfg.select.shape)
     assert section is not None
     assert section.radius == pytest.approx(radius, abs=0.005) and np.linalg.norm(section.centre - centre) < 0.005
     back = np.array([[centre[0] + radius + 0.01, centre[1], 0.8], [centre[0] + radius - 0.02, centre[1], 0.8]])
     assert section.signed_distance(back) == pytest.approx([0.01, -0.02], abs=0.005)  # the unseen back, outside and inside
     door = np.column_stack([np.full(400, 1.2) + rng.normal(0, 0.002, 400), rng.uniform(-0.3, 0.3, 400), rng.uniform(0.7, 0.9, 400)])
-    assert round_section(door, cam, 0.8, cfg.detect) is None
+    assert round_shape(door, cam, 0.8, cfg.select.shape) is None
     # An apple's front (a sphere seen from the camera): a sphere fits it better than any slice's circle.
     u = rng.uniform(-1.2, 1.2, (2, 600))
     ball = np.array([1.0, -0.1, 0.8]) + 0.04 * np.column_stack([-np.cos(u[0]) * np.cos(u[1]), np.sin(u[0]) * np.cos(u[1]), np.sin(u[1])])
-    apple = round_section(ball + rng.normal(0, 0.001, ball.shape), cam, 0.81, cfg.detect)
+    apple = round_shape(ball + rng.normal(0, 0.001, ball.shape), cam, 0.81, cfg.select.shape)
     assert apple is not None and len(apple.centre) == 3 and apple.radius == pytest.approx(0.04, abs=0.003)

@@ -49,7 +49,7 @@ for rec_path in find_recordings(data):
     tips = {"left": sk.joint(cfg.recording.handtip_left), "right": sk.joint(cfg.recording.handtip_right)}
     loc = locations(arrays, arrays["target_mask"], cfg.select.measure.voxel_size_m, cfg.detect)
     spy.last = None
-    res = events.choose(events.candidates(loc, arrays["frame_stamp_ns"], sk.stamps_ns, tips, cfg.detect), cfg.detect)
+    res = events.choose(events.candidates(loc, arrays["frame_stamp_ns"], sk.stamps_ns, tips, cfg.detect, cfg.select.shape), cfg.detect)
     k = truth["kinematics"]
     g = res.grasp
     err = None if g is None else (g.event_ns - truth["grasp"]["stamp_ns"]) / 1e9

@@ -89,7 +89,7 @@ def main() -> None:
             errs = []
             for k in range(args.trials):
                 loc, frames, hand_t, hands, touch = trial(rng, noise, overshoot, 15.0 if k % 2 else 30.0)
-                g = choose(candidates(loc, frames, hand_t, hands, detect), detect).grasp
+                g = choose(candidates(loc, frames, hand_t, hands, detect, cfg.select.shape), detect).grasp
                 if g is not None:
                     errs.append(g.event_ns / S - touch)
             e = np.abs(np.array(errs))

@@ -67,7 +67,7 @@ def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Opt
     every = np.all(np.isfinite(arrays["xyz"]), axis=1) & (arrays["score"] >= cfg.select.foa.min_score)
     loc = locations(arrays, every, cfg.select.measure.voxel_size_m, cfg.detect)
     tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
-    result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect), cfg.detect)
+    result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, cfg.select.shape), cfg.detect)
 
     def event(c: Any) -> Optional[dict[str, Any]]:
         return None if c is None else {"stamp_ns": c.event_ns, "hand": c.hand, "position": list(c.position)}

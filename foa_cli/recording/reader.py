@@ -228,6 +228,12 @@ class Recording:
         """The environment frame: the configured one when TF links it, else the camera's."""
         return self.env_frame_in(self.tf)
 
+    @property
+    def upright(self) -> bool:
+        """Whether the environment frame's z is up: the configured frame (a world, map or base frame is, by ROS's
+        REP 103), not the camera's own, whose z is its line of sight."""
+        return self.env_frame == self.cfg.env_frame
+
     def env_frame_in(self, tf: TfBuffer) -> str:
         cam = self.camera.frame_id
         return self.cfg.env_frame if tf.can_transform(self.cfg.env_frame, cam) else cam

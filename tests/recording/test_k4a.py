@@ -225,6 +225,7 @@ def test_a_synthesized_k4a_recording_comes_back_where_the_synthesizer_put_it(tmp
     # the target at rest, both ways, in the world frame
     text = "Pick up the red cup and put it down."
     rest: list[np.ndarray] = []
+    centres: list[np.ndarray] = []
     for rec in (imported, direct):
         for stage in ("parse", "select"):
             extra = ("--text", text) if stage == "parse" else ("--detector", "ssd-coco")
@@ -236,9 +237,15 @@ def test_a_synthesized_k4a_recording_comes_back_where_the_synthesizer_put_it(tmp
         at_rest = a["target_mask"] & (a["t"] < truth["grasp"]["t"] - 0.3)
         assert at_rest.sum() >= 2
         rest.append(np.median(a["xyz"][at_rest], axis=0))
+        voxels = json.loads((tmp_path / "out" / rec.stem / "select.json").read_text())["voxels"]
+        centres.append([v["centre"] for v in voxels if v["centre"] is not None])
     world_T_colour = np.array(truth["k4a"]["world_T_colour"])
     via_mkv = world_T_colour[:3, :3] @ rest[0] + world_T_colour[:3, 3]  # the import's frame is the colour camera's
     assert np.linalg.norm(via_mkv - rest[1]) < 0.01
+    # The cup's centre, from the cylinder fitted to its depth points, where z is up (the synthesizer's world): the
+    # truth's within 1 cm. The import's frame is the camera's, whose up foa does not know: no shape is fitted there.
+    assert centres[0] == [] and centres[1]
+    assert min(np.linalg.norm(np.array(c) - truth["target"]["grasp_position"]) for c in centres[1]) < 0.01
 
 
 @needs_shared

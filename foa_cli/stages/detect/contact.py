@@ -4,20 +4,20 @@ The grasp is the first moment the hand touches the target, the release the
 last (see the README). The dwell and the approach's end come from the hand
 alone; the surface's crossing from the hand tip's signed distance to the
 target's surface: a round target's cross-section fitted to its depth points
-(:func:`round_section`), else its depth points with the unseen back mirrored.
+(:func:`foa_cli.stages.select.shape.round_shape`), else its depth points with the unseen back mirrored.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 from numpy.typing import NDArray
 
-from foa_cli.config import DetectConfig
+from foa_cli.config import DetectConfig, ShapeConfig
 from foa_cli.geometry import Array, min_jerk
 from foa_cli.stages.detect.locations import Locations
+from foa_cli.stages.select.shape import Shape, round_shape
 
 
 def median_filter(x: Array, k: int) -> Array:
@@ -202,108 +202,8 @@ def signed_distance(tips: Array, surface: Array, cam: Array, ray_radius: float) 
     return out
 
 
-@dataclass(frozen=True)
-class Section:
-    """A round target's surface near the hand: a vertical cylinder (a circle in xy, over its points' height span) or a sphere."""
-
-    centre: Array  # xy (cylinder) or xyz (sphere)
-    radius: float
-    z_range: tuple[float, float]
-
-    def signed_distance(self, tips: Array) -> Array:
-        """Each tip's distance to the target's surface (m), negative inside it; NaN where the tip is unknown."""
-        if len(self.centre) == 3:
-            result: Array = np.linalg.norm(tips - self.centre, axis=1) - self.radius
-            return result
-        radial = np.linalg.norm(tips[:, :2] - self.centre, axis=1) - self.radius
-        dz = np.maximum(np.maximum(self.z_range[0] - tips[:, 2], tips[:, 2] - self.z_range[1]), 0.0)
-        inside = (radial <= 0) & (dz <= 0)
-        outside: Array = np.hypot(np.maximum(radial, 0.0), dz)
-        return np.where(inside, radial, outside)
-
-
-def fit_sphere(points: Array) -> tuple[Array, float, float]:
-    """The least-squares circle (2D points) or sphere (3D) by Kasa's algebraic fit: centre, radius, RMS residual (m)."""
-    a = np.column_stack([2 * points, np.ones(len(points))])
-    sol = np.linalg.lstsq(a, (points * points).sum(axis=1), rcond=None)[0]
-    centre = sol[:-1]
-    radius = float(np.sqrt(max(float(sol[-1] + centre @ centre), 0.0)))
-    residual = float(np.sqrt(np.mean((np.linalg.norm(points - centre, axis=1) - radius) ** 2)))
-    return centre, radius, residual
-
-
-def fit_robust(points: Array, cfg: DetectConfig) -> Optional[tuple[Array, float, float, NDArray[np.bool_]]]:
-    """A circle (2D points) or sphere (3D) fitted by RANSAC, then by least squares to its inliers; or None.
-
-    A detector's box holds more than its object (the table, what stands
-    behind), so the shape is the one that the most points lie on within
-    ``fit_tolerance_m``, of a radius from 1 cm to ``round_max_radius_m``,
-    tried on ``fit_iterations`` minimal samples drawn with a fixed seed (the
-    same points give the same shape). Returns centre, radius, the inliers'
-    RMS residual and the inliers, or None when fewer than ``round_min_inliers``
-    of the points lie on any shape.
-    """
-    rng = np.random.default_rng(0)
-    n, dim = points.shape
-    best: Optional[NDArray[np.bool_]] = None
-    for _ in range(cfg.fit_iterations):
-        centre, radius, _ = fit_sphere(points[rng.choice(n, dim + 1, replace=False)])
-        if not 0.01 <= radius <= cfg.round_max_radius_m:
-            continue
-        inliers = np.abs(np.linalg.norm(points - centre, axis=1) - radius) <= cfg.fit_tolerance_m
-        if best is None or inliers.sum() > best.sum():
-            best = inliers
-    if best is None or best.sum() < max(dim + 1, cfg.round_min_inliers * n):
-        return None
-    inliers = best
-    for _ in range(3):  # least squares to the inliers, and the inliers of that, till it settles
-        centre, radius, residual = fit_sphere(points[inliers])
-        inliers = np.abs(np.linalg.norm(points - centre, axis=1) - radius) <= cfg.fit_tolerance_m
-        if inliers.sum() < dim + 1:
-            return None
-    return centre, radius, residual, inliers
-
-
-def round_section(points: Array, cam: Array, height: float, cfg: DetectConfig) -> Optional[Section]:
-    """The target's surface where the hand holds it, as a vertical cylinder or a sphere, when it is round; else None.
-
-    Cups, bottles and bowls are cylinders, fruit spheres: what a hand grasps
-    is round in a horizontal slice. The camera sees the front; the shape
-    fitted to it closes the back that the hand touches. Two shapes are
-    fitted (:func:`fit_robust`), and the one whose inliers lie nearer it is
-    kept: a circle to the points within ``slice_half_m`` of ``height`` (the
-    hand's), the top ``slice_top_m`` left out (a rim or lid seen from above),
-    and a sphere to all of them. The shape is round when its centre lies
-    behind its points, and it is at most ``round_max_ratio`` times the seen
-    points' half-width: a flat face (a door) fits a far wider one.
-    """
-    points = points[np.linspace(0, len(points) - 1, min(len(points), _SURFACE_MAX)).astype(np.int64)]
-    top = float(points[:, 2].max())
-    band = points[(np.abs(points[:, 2] - height) <= cfg.slice_half_m) & (points[:, 2] < top - cfg.slice_top_m)]
-    fits: list[tuple[float, Array, float, Array]] = []
-    for seen, dims in ((band, 2), (points, 3)):
-        if len(seen) >= cfg.slice_min_points and (fit := fit_robust(seen[:, :dims], cfg)) is not None:
-            centre, radius, residual, inliers = fit
-            fits.append((residual, centre, radius, seen[inliers]))
-    if not fits:
-        return None
-    _, centre, radius, seen = min(fits, key=lambda f: f[0])
-    view = centre[:2] - cam[:2]
-    dist = float(np.linalg.norm(view))
-    if dist < 1e-6:
-        return None
-    view = view / dist
-    half = float(np.ptp(seen[:, :2] @ np.array([-view[1], view[0]]))) / 2
-    behind = float(np.median((seen[:, :2] - cam[:2]) @ view)) < dist
-    if not behind or radius > cfg.round_max_ratio * half:
-        return None
-    # A cylinder spans the heights of the points on it, not only the slice's.
-    wall = points[np.abs(np.linalg.norm(points[:, :2] - centre[:2], axis=1) - radius) <= cfg.fit_tolerance_m] if len(centre) == 2 else seen
-    return Section(centre, radius, (float(wall[:, 2].min()), float(wall[:, 2].max())))
-
-
 def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets: NDArray[np.int64], loc: Locations,
-                     grasp: bool, cfg: DetectConfig) -> Optional[float]:
+                     grasp: bool, cfg: DetectConfig, shape_cfg: ShapeConfig) -> Optional[tuple[float, Shape]]:
     """When the tip met a round target's surface before the hold at ``still`` (grasp), or left it after (release).
 
     A tip that rests inside the surface (the fingers closed on past first
@@ -311,35 +211,36 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
     (the tracker's hand tip sits off the fingertip) touched it as the hand
     stopped: ``approach``, the approach's end (or the departure's start).
     The crossing is kept on the side of it where contact lies, within
-    ``closure_max_s``. None when the target is not round at the hand's height or its surface is unknown.
+    ``closure_max_s``. Returns the moment and the shape; None when the
+    target is not round at the hand's height or its surface is unknown.
     """
     keep = np.isin(loc.surf_det, dets)
-    if keep.sum() < cfg.slice_min_points or not len(loc.det_cam):
+    if keep.sum() < shape_cfg.min_points or not len(loc.det_cam):
         return None
     points = loc.surf_xyz[keep].astype(np.float64)
     cam = np.median(loc.det_cam[dets], axis=0)
     hold = np.abs(secs - secs[still]) <= cfg.hold_s
-    section = round_section(points, cam, float(np.median(tips[hold, 2])), cfg)
-    if section is None:
+    shape = round_shape(points, cam, float(np.median(tips[hold, 2])), shape_cfg)
+    if shape is None:
         return None
     span = np.flatnonzero(np.abs(secs - secs[still]) <= cfg.surface_window_s)
     s = np.full(len(secs), np.nan)
-    s[span] = median_filter(section.signed_distance(tips[span]), cfg.smooth_samples)
+    s[span] = median_filter(shape.signed_distance(tips[span]), cfg.smooth_samples)
     if float(np.nanmedian(s[hold])) >= 0:
-        return approach
+        return approach, shape
     step = -1 if grasp else 1
     k = still if s[still] <= 0 else int(np.flatnonzero(hold)[np.nanargmin(s[hold])])
     while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= 0:
         k += step
     j = k + step
     if not (0 <= j < len(s)) or not np.isfinite(s[j]):
-        return approach
+        return approach, shape
     a = s[j] / max(s[j] - s[k], 1e-9)  # the crossing of the surface between the last sample out and the first in
     crossed = float(secs[j] + a * (secs[k] - secs[j]))
     # Contact begins no later than the hand's rest, and ends no earlier than its departure.
     if grasp:
-        return float(np.clip(crossed, approach - cfg.closure_max_s, approach))
-    return float(np.clip(crossed, approach, approach + cfg.closure_max_s))
+        return float(np.clip(crossed, approach - cfg.closure_max_s, approach)), shape
+    return float(np.clip(crossed, approach, approach + cfg.closure_max_s)), shape
 
 
 def surface_reach(secs: Array, tips: Array, still: int, dets: NDArray[np.int64], loc: Locations, grasp: bool,

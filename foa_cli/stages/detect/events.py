@@ -32,7 +32,7 @@ from typing import Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from foa_cli.config import DetectConfig
+from foa_cli.config import DetectConfig, ShapeConfig
 from foa_cli.geometry import Array
 from foa_cli.stages.detect.contact import dwell, median_filter, near_run, surface_crossing, surface_reach
 from foa_cli.stages.detect.locations import Locations
@@ -58,6 +58,8 @@ class Candidate:
     detections: int
     rule: str = "approach"  # how the event was timed: window, surface or approach (see DetectConfig.contact)
     window_ns: tuple[int, int] = (0, 0)  # the event lies in this span: from the surface's reach to the approach's end
+    centre: Optional[tuple[float, float, float]] = None  # the object's centre, from its round shape (None: not round)
+    shape: str = "points"  # what placed the centre: cylinder or sphere, or points (not round: position stands for it)
 
     @property
     def evidence(self) -> float:
@@ -103,8 +105,12 @@ def smooth_existence(exists: Array, window: int) -> Array:
 
 
 def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDArray[np.int64],
-               hands: dict[str, Array], cfg: DetectConfig) -> list[Candidate]:
-    """Every T_i of Eq. 1, for both hands and every voxel with more than one target detection."""
+               hands: dict[str, Array], cfg: DetectConfig, shape: Optional[ShapeConfig]) -> list[Candidate]:
+    """Every T_i of Eq. 1, for both hands and every voxel with more than one target detection.
+
+    ``shape``: how the target's round shape is fitted (the surface rule's); None where the environment frame's
+    z is not up, and then no shape is fitted (the window rule).
+    """
     out: list[Candidate] = []
     if len(loc.obs_det) == 0 or len(frame_stamps) == 0:
         return out
@@ -125,7 +131,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
         prob = smooth_existence(exists, window)
         limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
         for hand in HANDS:
-            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, limit, cfg)
+            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, limit, cfg, shape)
             if c is not None:
                 out.append(c)
     return out
@@ -133,7 +139,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
 
 def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
                stamps: NDArray[np.int64], tips: Array, frame_stamps: NDArray[np.int64], prob: Array, limit: float,
-               cfg: DetectConfig) -> Optional[Candidate]:
+               cfg: DetectConfig, shape_cfg: Optional[ShapeConfig]) -> Optional[Candidate]:
     ok = np.all(np.isfinite(tips), axis=1)
     if ok.sum() < 2:
         return None
@@ -157,12 +163,15 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
         kind = "release"
     kin = start if kind == "grasp" else end
     window = (kin, kin)
+    centre: Optional[tuple[float, float, float]] = None
+    shape = "points"
     if kind != "unrelated" and cfg.contact != "stillness":
         # The object at rest: before a grasp, after a release (the paper's assumption 2: it does not move by itself).
         side = dets[loc.det_stamp_ns[dets] < t] if kind == "grasp" else dets[loc.det_stamp_ns[dets] > t]
         touch, rule = None, cfg.contact
-        if cfg.contact == "surface":
-            touch = surface_crossing(secs, pos, still, kin, side, loc, kind == "grasp", cfg)
+        if cfg.contact == "surface" and shape_cfg is not None and (crossing := surface_crossing(secs, pos, still, kin, side, loc, kind == "grasp", cfg, shape_cfg)):
+            touch, fitted = crossing
+            centre, shape = fitted.centre_3d, fitted.kind
         if touch is None:
             # Not round where the hand holds it (a door, a handle): the fingertip meets it between reaching the
             # surface and the hand's rest; which, the recording cannot tell (see the README): the middle.
@@ -184,7 +193,7 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
     base = int(st[0])
     span = (base + int(round(window[0] * 1e9)), base + int(round(window[1] * 1e9)))
     return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, base + int(round(start * 1e9)), base + int(round(end * 1e9)), float(d[i]), pb, pa, kind,
-                     (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span)
+                     (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span, centre, shape)
 
 
 def credibility(c: Candidate, cfg: DetectConfig) -> float:

@@ -30,7 +30,8 @@ def _ijk(v: Any) -> tuple[int, int, int]:
 @dataclass(frozen=True)
 class Event:
     """The grasp or the release as detect.json gives it: when (stamp, and seconds from the recording's start),
-    which hand, where (its voxel, and the target's position there, env frame, m), and how it was timed."""
+    which hand, where (its voxel, and the target's position there, env frame, m: its round shape's centre, else
+    the median of its seen points; ``located_by`` says which), and how it was timed."""
 
     stamp_ns: int
     t: float
@@ -41,23 +42,26 @@ class Event:
     contact: tuple[int, int]  # the hand's dwell (ns)
     rule: str  # how the moment was timed (detect.contact)
     window: tuple[float, float]  # s: the span the moment lies in
+    located_by: str = "points"  # cylinder | sphere (the fitted shape's centre) | points (the seen points' median)
 
     def to_doc(self) -> dict[str, Any]:
         return {"stamp_ns": self.stamp_ns, "t": self.t, "hand": self.hand, "voxel": list(self.voxel),
                 "position": list(self.position), "closest_ns": self.closest_ns, "contact": list(self.contact),
-                "rule": self.rule, "window": list(self.window)}
+                "rule": self.rule, "window": list(self.window), "located_by": self.located_by}
 
     @classmethod
     def from_doc(cls, d: dict[str, Any]) -> Event:
         return cls(int(d["stamp_ns"]), float(d["t"]), str(d["hand"]), _ijk(d["voxel"]), _xyz(d["position"]), int(d["closest_ns"]),
-                   (int(d["contact"][0]), int(d["contact"][1])), str(d["rule"]), (float(d["window"][0]), float(d["window"][1])))
+                   (int(d["contact"][0]), int(d["contact"][1])), str(d["rule"]), (float(d["window"][0]), float(d["window"][1])),
+                   str(d.get("located_by", "points")))
 
     @classmethod
     def of(cls, rec: Recording, c: Candidate) -> Event:
         stamp = c.event_ns
-        return cls(stamp, pipeline.stamp_t(rec, stamp), c.hand, c.voxel, (round(c.position[0], 4), round(c.position[1], 4),
-                   round(c.position[2], 4)), c.stamp_ns, (c.contact_start_ns, c.contact_end_ns), c.rule,
-                   (pipeline.stamp_t(rec, c.window_ns[0]), pipeline.stamp_t(rec, c.window_ns[1])))
+        where = c.centre if c.centre is not None else c.position
+        return cls(stamp, pipeline.stamp_t(rec, stamp), c.hand, c.voxel, (round(where[0], 4), round(where[1], 4), round(where[2], 4)),
+                   c.stamp_ns, (c.contact_start_ns, c.contact_end_ns), c.rule,
+                   (pipeline.stamp_t(rec, c.window_ns[0]), pipeline.stamp_t(rec, c.window_ns[1])), c.shape)
 
 
 @dataclass(frozen=True)
@@ -155,7 +159,8 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
         skeleton = rec.skeleton()
         tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
         loc = locations(arrays, arrays["target_mask"], cfg.select.measure.voxel_size_m, cfg.detect)
-        result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect), cfg.detect)
+        shape = cfg.select.shape if rec.upright else None  # a round shape stands on z: only where z is up
+        result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape), cfg.detect)
         rows = tuple(CandidateRow.of(rec, c, selected.target_class)
                      for c in sorted(result.candidates, key=lambda c: (c.stamp_ns, c.hand, c.voxel)))
         detected = Detected(key, rec.name, rec.env_frame, selected.target, DEFINITION, cfg.detect.contact,

@@ -12,13 +12,14 @@ from typing import Any, Optional
 import numpy as np
 
 from foa_cli import __version__, artifacts, detectors, pipeline
-from foa_cli.config import Config
+from foa_cli.config import Config, SelectConfig
 from foa_cli.errors import ArtifactError, NoTargetError
 from foa_cli.recording.reader import Recording
 from foa_cli.stages.parse.parser import Target
 from foa_cli.stages.parse.stage import Parsed, read_parsed
 from foa_cli.stages.select.detections import DetectionTable, Progress, measure_recording
 from foa_cli.stages.select.foa import Selection, match_class, select_target, target_classes
+from foa_cli.stages.select.shape import round_shape
 
 
 def detections_key(rec: Recording, cfg: Config, detector: str, classes: Optional[frozenset[str]] = None) -> str:
@@ -59,19 +60,24 @@ _SELECT_DEPS = (artifacts.PARSE_JSON, artifacts.DETECTIONS_NPZ)
 
 @dataclass(frozen=True)
 class TargetVoxel:
-    """A voxel that holds target detections: its index, how many, and their median position (env frame, m)."""
+    """A voxel that holds target detections: its index, how many, their median position (the seen points' means,
+    env frame, m), and the object's centre there when it is round (the shape fitted to their depth points)."""
 
     voxel: tuple[int, int, int]
     detections: int
     position: tuple[float, float, float]
+    centre: Optional[tuple[float, float, float]] = None
+    shape: str = "points"  # cylinder | sphere | points (not round: no centre)
 
     def to_doc(self) -> dict[str, Any]:
-        return {"voxel": list(self.voxel), "detections": self.detections, "position": list(self.position)}
+        return {"voxel": list(self.voxel), "detections": self.detections, "position": list(self.position),
+                "centre": list(self.centre) if self.centre is not None else None, "shape": self.shape}
 
     @classmethod
     def from_doc(cls, doc: dict[str, Any]) -> TargetVoxel:
-        v, p = doc["voxel"], doc["position"]
-        return cls((int(v[0]), int(v[1]), int(v[2])), int(doc["detections"]), (float(p[0]), float(p[1]), float(p[2])))
+        v, p, c = doc["voxel"], doc["position"], doc.get("centre")
+        return cls((int(v[0]), int(v[1]), int(v[2])), int(doc["detections"]), (float(p[0]), float(p[1]), float(p[2])),
+                   (float(c[0]), float(c[1]), float(c[2])) if c is not None else None, str(doc.get("shape", "points")))
 
 
 @dataclass(frozen=True)
@@ -142,7 +148,7 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
                             f"add a synonym with --set select.foa.synonyms.{target.name.replace(' ', '_')}=CLASS (classes: {', '.join(classes[:30])})")
     sel = select_target(table, target, target_class, cfg.select)
     _require_target(recording, target, target_class, table, sel)
-    selected = _select_summary(rec, table, sel, target, det_meta, key, cfg.select.foa.min_score)
+    selected = _select_summary(rec, table, sel, target, det_meta, key, cfg.select)
     arrays = {**table.arrays(), "t": rec.t(table.stamp_ns), "voxel": sel.voxel, "name_mask": sel.name_mask,
               "color_mask": sel.color_mask, "target_mask": sel.target_mask, "kept": sel.kept,
               "meta": np.array(json.dumps({"schema": artifacts.SELECT_SCHEMA, "foa_version": __version__, "inputs_sha256": key}))}
@@ -172,7 +178,7 @@ def _require_target(recording: Path, target: Target, klass: str, table: Detectio
 
 
 def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, target: Target, det_meta: dict[str, Any], key: str,
-                    min_score: float) -> Selected:
+                    cfg: SelectConfig) -> Selected:
     voxels: dict[tuple[int, int, int], list[int]] = {}
     for i in np.flatnonzero(sel.target_mask):
         v = sel.voxel[i]
@@ -182,11 +188,23 @@ def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, targe
         m = np.median(table.xyz[ix], axis=0)
         return round(float(m[0]), 4), round(float(m[1]), 4), round(float(m[2]), 4)
 
+    def located(v: tuple[int, int, int], ix: list[int]) -> TargetVoxel:
+        points = table.surf_xyz[np.isin(table.surf_det, ix)].astype(np.float64)
+        if not rec.upright or len(points) < cfg.shape.min_points:  # a round shape stands on z: only where z is up
+            return TargetVoxel(v, len(ix), median(ix))
+        # The slice through the object's middle: halfway up its seen points (their median is the top's, seen from above).
+        middle = 0.5 * float(points[:, 2].min() + points[:, 2].max())
+        shape = round_shape(points, np.median(table.cam_xyz[ix], axis=0), middle, cfg.shape)
+        if shape is None:
+            return TargetVoxel(v, len(ix), median(ix))
+        c = shape.centre_3d
+        return TargetVoxel(v, len(ix), median(ix), (round(c[0], 4), round(c[1], 4), round(c[2], 4)), shape.kind)
+
     return Selected(
         key, rec.name, rec.env_frame, str(det_meta["detector"]), target, sel.target_class, int(len(table.frame_stamp_ns)),
         int(sel.kept.sum()), dict(sorted(Counter(table.class_id[sel.kept].tolist()).items())), int(sel.name_mask.sum()),
-        int(sel.target_mask.sum()), int((sel.target_mask & (table.score < min_score)).sum()),
-        tuple(TargetVoxel(v, len(ix), median(ix)) for v, ix in sorted(voxels.items())),
+        int(sel.target_mask.sum()), int((sel.target_mask & (table.score < cfg.foa.min_score)).sum()),
+        tuple(located(v, ix) for v, ix in sorted(voxels.items())),
         dict(det_meta.get("dropped", {})), dict(det_meta.get("undecodable", {})))
 
 

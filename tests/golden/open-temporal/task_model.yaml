@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 1da7a89beb62c010
+inputs_sha256: 4c2b9d6c0e1e122c
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: fd70253b163c697e
+inputs_sha256: cc6e23e9d5de6e5f
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 37fe021e6d566e56
+inputs_sha256: d17c6315fea0e317
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -14,27 +14,27 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000002159181308
-    t: 2.159181
+    stamp_ns: 1760000002159756185
+    t: 2.159756
     location:
     - 7
     - -1
     - 5
     position:
-    - 1.0551
-    - -0.0985
-    - 0.8444
+    - 1.0384
+    - -0.0977
+    - 0.8001
   release:
-    stamp_ns: 1760000004917569250
-    t: 4.917569
+    stamp_ns: 1760000004917540096
+    t: 4.91754
     location:
     - 5
     - 2
     - 5
     position:
-    - 0.7741
-    - 0.4175
-    - 0.833
+    - 0.783
+    - 0.4427
+    - 0.8002
   waypoints:
   - - 1.0793
     - -0.1202

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 91ee1a6760bb7157
+inputs_sha256: 6997dfa9d6ac9943
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
@@ -14,16 +14,16 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000001889390819
-    t: 1.889391
+    stamp_ns: 1760000001889919745
+    t: 1.88992
     location:
     - 6
     - -2
     - 5
     position:
-    - 1.0269
-    - -0.1773
-    - 0.8071
+    - 1.0557
+    - -0.1767
+    - 0.7922
   release:
     stamp_ns: 1760000004689666667
     t: 4.689667
@@ -32,9 +32,9 @@ tasks:
     - -3
     - 5
     position:
-    - 0.7933
-    - -0.4032
-    - 0.8095
+    - 0.8156
+    - -0.4129
+    - 0.7924
   waypoints:
   - - 1.0846
     - -0.1983

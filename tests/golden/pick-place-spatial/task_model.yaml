@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: e93589352e48c33f
+inputs_sha256: 9db164148e4c6be3
 recording: pick-place-spatial
 instruction: Okay, so I take the red apple and put it on the other side.
 frame: world
@@ -15,27 +15,27 @@ tasks:
       color: red
   hand: left
   grasp:
-    stamp_ns: 1760000002268133336
-    t: 2.268133
+    stamp_ns: 1760000002267934676
+    t: 2.267935
     location:
     - 5
     - 1
     - 5
     position:
-    - 0.8106
-    - 0.178
-    - 0.808
+    - 0.8343
+    - 0.1816
+    - 0.7891
   release:
-    stamp_ns: 1760000004814418722
-    t: 4.814419
+    stamp_ns: 1760000004814765420
+    t: 4.814765
     location:
     - 5
     - 2
     - 5
     position:
-    - 0.8599
-    - 0.4277
-    - 0.8039
+    - 0.8811
+    - 0.4463
+    - 0.7897
   waypoints:
   - - 0.8837
     - 0.1759
