@@ -177,8 +177,10 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
             # surface and the hand's rest; which, the recording cannot tell (see the README): the middle.
             touch = surface_reach(secs, pos, still, side, loc, kind == "grasp", cfg)
             if touch is not None:
-                # The fingers close (or open) within closure_max_s of the hand's rest: a crossing farther off is cut to it.
-                touch = float(np.clip(touch, kin - cfg.closure_max_s, kin + cfg.closure_max_s))
+                # The fingers close (or open) within closure_max_s of the hand's rest, on the side of it where contact
+                # lies (it begins no later than the rest and ends no earlier than the departure): a crossing is cut to that.
+                lo, hi = (kin - cfg.closure_max_s, kin) if kind == "grasp" else (kin, kin + cfg.closure_max_s)
+                touch = float(np.clip(touch, lo, hi))
                 window = (min(touch, kin), max(touch, kin))
                 touch, rule = 0.5 * (window[0] + window[1]), "window"
         else:
