@@ -19,6 +19,7 @@ from foa_cli.config import ShapeConfig
 from foa_cli.geometry import Array
 
 MAX_POINTS = 3000  # points a shape is fitted to, evenly subsampled
+_JUDGED = 500  # of them, those each RANSAC sample is judged on
 
 
 @dataclass(frozen=True)
@@ -75,14 +76,24 @@ def fit_robust(points: Array, cfg: ShapeConfig) -> Optional[tuple[Array, float, 
     """
     rng = np.random.default_rng(0)
     n, dim = points.shape
-    best: Optional[NDArray[np.bool_]] = None
-    for _ in range(cfg.iterations):
-        centre, radius, _ = fit_sphere(points[rng.choice(n, dim + 1, replace=False)])
-        if not 0.01 <= radius <= cfg.max_radius_m:
-            continue
-        inliers = np.abs(np.linalg.norm(points - centre, axis=1) - radius) <= cfg.tolerance_m
-        if best is None or inliers.sum() > best.sum():
-            best = inliers
+    if n < dim + 1:
+        return None
+    # Every minimal sample's exact circle or sphere at once: |p|^2 = 2 p.c + (r^2 - |c|^2), solved for each.
+    picks = rng.integers(0, n, (cfg.iterations, dim + 1))  # a sample that repeats a point is singular, and skipped
+    sample = points[picks]  # iterations x (dim+1) x dim
+    a = np.concatenate([2 * sample, np.ones((*sample.shape[:2], 1))], axis=2)
+    ok = np.abs(np.linalg.det(a)) > 1e-12
+    sol = np.linalg.solve(np.where(ok[:, None, None], a, np.eye(dim + 1)), (sample * sample).sum(axis=2)[..., None])[..., 0]
+    centres = sol[:, :dim]
+    radii = np.sqrt(np.maximum(sol[:, dim] + (centres * centres).sum(axis=1), 0.0))
+    ok &= (radii >= 0.01) & (radii <= cfg.max_radius_m)
+    if not ok.any():
+        return None
+    tried = np.flatnonzero(ok)
+    judge = points[::max(1, n // _JUDGED)]  # the samples are ranked on an even share of the points
+    off = np.abs(np.sqrt(((judge[None, :, :] - centres[tried, None, :]) ** 2).sum(axis=2)) - radii[tried, None])
+    k = int(tried[np.argmax((off <= cfg.tolerance_m).sum(axis=1))])
+    best: Optional[NDArray[np.bool_]] = np.abs(np.linalg.norm(points - centres[k], axis=1) - radii[k]) <= cfg.tolerance_m
     if best is None or best.sum() < max(dim + 1, cfg.min_inliers * n):
         return None
     inliers = best
