@@ -149,6 +149,7 @@ class DetectConfig:
     location: str
     min_voxel_points: int
     contact_margin_m: float
+    dwell_gap_s: float
     onset: str
     smooth_samples: int
     contact: str

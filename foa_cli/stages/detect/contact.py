@@ -29,14 +29,24 @@ def median_filter(x: Array, k: int) -> Array:
     return np.median(windows, axis=1)
 
 
-def near_run(d: Array, i: int, margin: float) -> tuple[int, int]:
-    """The run of samples around ``i`` within ``margin`` of d[i]."""
+def near_run(d: Array, i: int, margin: float, gap: int = 0) -> tuple[int, int]:
+    """The run of samples around ``i`` within ``margin`` of d[i], across excursions of at most ``gap`` samples."""
     near = d <= d[i] + margin
     lo, hi = i, i
-    while lo > 0 and near[lo - 1]:
-        lo -= 1
-    while hi < len(d) - 1 and near[hi + 1]:
-        hi += 1
+    while True:
+        while lo > 0 and near[lo - 1]:
+            lo -= 1
+        back = np.flatnonzero(near[max(0, lo - 1 - gap):lo])
+        if not gap or lo == 0 or not len(back):
+            break
+        lo = max(0, lo - 1 - gap) + int(back[-1])
+    while True:
+        while hi < len(d) - 1 and near[hi + 1]:
+            hi += 1
+        ahead = np.flatnonzero(near[hi + 1:hi + 2 + gap])
+        if not gap or hi == len(d) - 1 or not len(ahead):
+            break
+        hi = hi + 1 + int(ahead[0])
     return lo, hi
 
 
@@ -136,7 +146,8 @@ def dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectCo
     for _ in range(2):  # the dwell's centre, then the dwell around it, twice
         centre = np.median(tips[lo:hi + 1], axis=0)
         e = median_filter(np.linalg.norm(tips - centre, axis=1), cfg.smooth_samples)
-        lo, hi = near_run(e, i, max(cfg.contact_margin_m - e[i], 0.0))
+        gap = int(cfg.dwell_gap_s / float(np.median(np.diff(secs)))) if len(secs) > 1 else 0
+        lo, hi = near_run(e, i, max(cfg.contact_margin_m - e[i], 0.0), gap)
     if cfg.onset == "margin":
         start, end = float(secs[lo]), float(secs[hi])
     else:

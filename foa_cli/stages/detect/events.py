@@ -16,8 +16,11 @@ Beyond the paper:
   empties the voxel it left. ``location: centroid`` is the paper's rule; then
   the distance threshold grows by the object's extent.
 - Several grasp candidates: candidates of one hand that share a dwell are
-  one event; within it, the one where the hand came nearest
-  (among those with ``strong_share`` of the best credibility) stands for it. The release
+  one event; within it, the one where the hand held still nearest
+  (among those with ``strong_share`` of the best credibility) stands for it.
+  Credibility (:func:`credibility`) weighs Eq. 1's evidence by the dwell, by
+  the distance at which the hand held, and by the existence probability's
+  change near the dwell itself. The release
   is chosen with the grasp: the same hand, its dwell beginning after the
   grasp's ends (one dwell is never both); of such pairs, the best-evidenced
   wins. Without a pair, the best grasp and the best release stand alone (and
@@ -60,6 +63,8 @@ class Candidate:
     window_ns: tuple[int, int] = (0, 0)  # the event lies in this span: from the surface's reach to the approach's end
     centre: Optional[tuple[float, float, float]] = None  # the object's centre, from its round shape (None: not round)
     shape: str = "points"  # what placed the centre: cylinder or sphere, or points (not round: position stands for it)
+    hold_distance_m: float = float("nan")  # the hand tip's distance to Obj_i where it held still (a passing hand holds farther off)
+    change: float = 1.0  # the existence probability's change across the dwell, within one window of it (see credibility)
 
     @property
     def evidence(self) -> float:
@@ -115,6 +120,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
     if len(loc.obs_det) == 0 or len(frame_stamps) == 0:
         return out
     window = existence_window(frame_stamps, cfg)
+    span_ns = int(window * (int(frame_stamps[-1]) - int(frame_stamps[0])) / max(len(frame_stamps) - 1, 1))
     frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
     voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
     for v, voxel in enumerate(voxels):
@@ -131,7 +137,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
         prob = smooth_existence(exists, window)
         limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
         for hand in HANDS:
-            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, limit, cfg, shape)
+            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, limit, cfg, shape, span_ns)
             if c is not None:
                 out.append(c)
     return out
@@ -139,7 +145,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
 
 def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
                stamps: NDArray[np.int64], tips: Array, frame_stamps: NDArray[np.int64], prob: Array, limit: float,
-               cfg: DetectConfig, shape_cfg: Optional[ShapeConfig]) -> Optional[Candidate]:
+               cfg: DetectConfig, shape_cfg: Optional[ShapeConfig], span_ns: int) -> Optional[Candidate]:
     ok = np.all(np.isfinite(tips), axis=1)
     if ok.sum() < 2:
         return None
@@ -194,14 +200,24 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
             rule = "approach"
     base = int(st[0])
     span = (base + int(round(window[0] * 1e9)), base + int(round(window[1] * 1e9)))
-    return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, base + int(round(start * 1e9)), base + int(round(end * 1e9)), float(d[i]), pb, pa, kind,
-                     (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span, centre, shape)
+    start_ns, end_ns = base + int(round(start * 1e9)), base + int(round(end * 1e9))
+    near_before = prob[(frame_stamps >= start_ns - span_ns) & (frame_stamps < start_ns)]
+    near_after = prob[(frame_stamps > end_ns) & (frame_stamps <= end_ns + span_ns)]
+    change = float(near_before.mean() - near_after.mean()) if len(near_before) and len(near_after) else 1.0
+    change = change if kind == "grasp" else -change
+    return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, start_ns, end_ns, float(d[i]), pb, pa, kind,
+                     (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span, centre, shape, float(d[still]),
+                     change)
 
 
 def credibility(c: Candidate, cfg: DetectConfig) -> float:
-    """Evidence, discounted when the hand did not dwell: a passing hand closes on nothing."""
+    """Evidence, discounted when the hand did not dwell (a passing hand closes on nothing); by how far from
+    the target it held still (nothing at ``max_hand_distance_m``, where Eq. 1 stops looking); and by the existence
+    probability's change across the dwell, within one smoothing window of it (Eq. 1's before and after span the
+    whole recording: a hand that lingers by a fridge seconds before it opens the door has them too)."""
     dwell_s = (c.contact_end_ns - c.contact_start_ns) / 1e9
-    return c.evidence * min(1.0, dwell_s / cfg.credible_dwell_s)
+    near = 1.0 if not np.isfinite(c.hold_distance_m) else max(0.0, 1.0 - c.hold_distance_m / cfg.max_hand_distance_m)
+    return c.evidence * min(1.0, dwell_s / cfg.credible_dwell_s) * near * max(0.0, min(1.0, c.change))
 
 
 def _same_dwell(a: Candidate, b: Candidate) -> bool:
@@ -227,13 +243,16 @@ def _clusters(cands: list[Candidate]) -> list[list[Candidate]]:
 
 
 def _best(group: list[Candidate], cfg: DetectConfig) -> tuple[Candidate, float]:
-    """The member where the hand came nearest, among the well-evidenced ones (the contact itself), and the event's credibility.
+    """The member where the hand held nearest, among the well-evidenced ones (the contact itself), and the event's credibility.
 
-    The event is as credible as its best-evidenced member, whichever member stands for it.
+    Nearest where the hand held still, not where it passed: on its way to a
+    fridge's handle the hand sweeps across the door, nearer to some of its
+    voxels than to the handle's, but it stops at the handle. The event is as
+    credible as its best-evidenced member, whichever member stands for it.
     """
     top = max(credibility(c, cfg) for c in group)
     strong = [c for c in group if credibility(c, cfg) >= cfg.strong_share * top]
-    return min(strong, key=lambda c: (round(c.distance_m, 4), -round(credibility(c, cfg), 6), c.stamp_ns)), top
+    return min(strong, key=lambda c: (round(c.hold_distance_m, 4), round(c.distance_m, 4), -round(credibility(c, cfg), 6), c.stamp_ns)), top
 
 
 def choose(cands: list[Candidate], cfg: DetectConfig) -> GraspRelease:

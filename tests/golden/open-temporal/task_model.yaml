@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 4c2b9d6c0e1e122c
+inputs_sha256: 1657132ea7be6cd3
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -24,8 +24,8 @@ tasks:
     - -0.7413
     - 0.8182
   release:
-    stamp_ns: 1760000007383657016
-    t: 7.383657
+    stamp_ns: 1760000007493000000
+    t: 7.493
     location:
     - 5
     - -2
@@ -36,13 +36,13 @@ tasks:
     - 0.8188
   circle:
     centre:
-    - 0.6758
-    - -0.8186
-    - 0.8636
-    radius: 0.6064
+    - 0.6657
+    - -0.8255
+    - 0.8488
+    radius: 0.6185
     axis:
-    - -0.0269
     - -0.048
-    - 0.9985
-    angle: 1.2872
-    rms_m: 0.01
+    - -0.0598
+    - 0.9971
+    angle: 1.2485
+    rms_m: 0.0107

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: cc6e23e9d5de6e5f
+inputs_sha256: 7627dcb61af7c538
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

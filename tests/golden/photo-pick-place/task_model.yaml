@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: d17c6315fea0e317
+inputs_sha256: 42af0940c8410e73
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
