@@ -20,6 +20,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from mcap.stream_reader import StreamReader
 from rich.console import Console
 from rich.table import Table
@@ -133,8 +134,10 @@ def main() -> None:
             photo = _make("photo-1min", 60, seed=14, width=960, height=540, rate_hz=5.0, photos=True, detections=False,
                           colour_format="jpeg")
             ssd, found = _stage_times(photo, tmpd / "ssd", "ssd-coco")
+            looked = len(np.load(tmpd / "ssd" / "photo-1min" / "detections.npz")["frame_stamp_ns"])
             results["ssd"] = {"frames": 301, "select_s": ssd["select"], "select_fps": 301 / ssd["select"],
-                              "speed_vs_real_time": 60.0 / sum(ssd.values()), "grasp_and_release_found": found}
+                              "speed_vs_real_time": 60.0 / sum(ssd.values()), "grasp_and_release_found": found,
+                              "frames_looked_at": looked, "looked_per_s": looked / 60.0}
         _save(results)
         if "batch" in parts:
             # Batch: 8 recordings, JOBS=1 against JOBS=2.
@@ -175,6 +178,8 @@ def _report(r: dict[str, Any]) -> None:
     row("speed vs real time, recorded detections (x)", "speed_vs_real_time", ".1f", ">= 10")
     if "ssd" in r:
         table.add_row("select with ssd-coco, 960x540 photographs (frames/s)", f"{r['ssd']['select_fps']:.1f}", "", "")
+        if "looked_per_s" in r["ssd"]:
+            table.add_row("ssd-coco: frames looked at per second of recording", f"{r['ssd']['looked_per_s']:.2f}", "", "")
         table.add_row("speed vs real time, ssd-coco (x)", f"{r['ssd']['speed_vs_real_time']:.1f}", "", ">= 2")
     row("foa run peak RSS (MB)", "run_peak_rss_mb", ".0f", "< 1024")
     if "memory_5min_vs_1min" in r:

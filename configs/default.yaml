@@ -106,6 +106,15 @@ select:
     color_black_value: 0.22      # (float) HSV value below which a pixel votes black
     color_white_value: 0.70      # (float) HSV value above which an unsaturated pixel votes white
     points_for: target           # (str) target: only the classes the instruction's target may be (its name's, synonyms' and confusions') get their 3D points; the others their box and colour (the FoA saves the measuring too; detections.npz says which). all: every detection (foa eval: the no-FoA baseline needs them)
+    # The FoA saves the detector's time: a network detector (ssd-coco, onnx) looks at a frame where a hand is near an
+    # object it found, and elsewhere only now and then; recorded detections are read in every frame. detections.npz's
+    # frame_stamp_ns lists the frames looked at, and the existence probability is smoothed over them in time.
+    look:
+      every_s: 2.0                # (float) a frame at least this often, wherever the hands are; 0: every frame
+      near_scale: 2.0             # (float) and every frame where a hand tip's pixel lies in a box of the last frame looked at, the box scaled by this about its centre
+      near_score: 0.3             # (float) boxes scoring at least this count for that (of the classes the target may be, with points_for: target; never a person's)
+      coarse_share: 0.25          # (float) near a box this large a share of the frame's width or height the coarse passes run too; near a smaller one the native pass alone
+      linger_s: 1.0               # (float) and it goes on looking so for this long after the hand was last near: the existence after a release is seen where the hand left it
     ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
       input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
       input_height: 540           # (int)

@@ -79,6 +79,15 @@ class SsdConfig:
 
 
 @dataclass(frozen=True)
+class LookConfig:
+    every_s: float
+    near_scale: float
+    near_score: float
+    coarse_share: float
+    linger_s: float
+
+
+@dataclass(frozen=True)
 class OnnxConfig:
     model: str
     classes: tuple[str, ...]
@@ -103,6 +112,7 @@ class MeasureConfig:
     color_black_value: float
     color_white_value: float
     points_for: str
+    look: LookConfig
     ssd: SsdConfig
     onnx: OnnxConfig
 
@@ -321,6 +331,11 @@ def _check_ranges(cfg: Config) -> None:
     for key in ("slice_half_m", "min_points", "max_radius_m", "max_ratio", "tolerance_m", "iterations", "min_inliers"):
         positive[f"select.shape.{key}"] = getattr(cfg.select.shape, key)
     positive["recording.hands_window_px"] = rec.hands_window_px
+    positive["select.measure.look.near_scale"] = cfg.select.measure.look.near_scale
+    if cfg.select.measure.look.linger_s < 0:
+        raise ConfigError(f"config key select.measure.look.linger_s must be >= 0, got {cfg.select.measure.look.linger_s}")
+    if cfg.select.measure.look.every_s < 0:
+        raise ConfigError(f"config key select.measure.look.every_s must be >= 0 (0: every frame), got {cfg.select.measure.look.every_s}")
     for key, number in positive.items():
         if not number > 0:
             raise ConfigError(f"config key {key} must be > 0, got {number}")
@@ -328,6 +343,8 @@ def _check_ranges(cfg: Config) -> None:
                        "detect.window_fraction": cfg.detect.window_fraction, "select.foa.min_score": cfg.select.foa.min_score,
                        "select.foa.weak_score": cfg.select.foa.weak_score, "select.measure.min_score": cfg.select.measure.min_score, "select.foa.weak_radius_extent": cfg.select.foa.weak_radius_extent}
     bounded["recording.hands_min_confidence"] = rec.hands_min_confidence
+    bounded["select.measure.look.near_score"] = cfg.select.measure.look.near_score
+    bounded["select.measure.look.coarse_share"] = cfg.select.measure.look.coarse_share
     for key, number in bounded.items():
         if not 0 <= number <= 1:
             raise ConfigError(f"config key {key} must be within 0..1, got {number}")

@@ -68,7 +68,7 @@ def timing_figure(rec: Recording, cfg: Config, sel: dict[str, Any], det: dict[st
         target = sel["target_mask"]
         hit = (sel["occ_det"][:, None] == np.flatnonzero(target)[None, :]).any(axis=1) & np.all(sel["occ_voxel"] == event["voxel"], axis=1)
         seen = np.isin(frames, sel["stamp_ns"][sel["occ_det"][hit]])
-        axes[1, col].plot(rec.t(frames), smooth_existence(seen.astype(float), window), lw=1)
+        axes[1, col].plot(rec.t(frames), smooth_existence(seen.astype(float), frames, window), lw=1)
         axes[1, col].axhline(cfg.detect.existence_threshold, color="grey", lw=0.8)
         for ax in axes[:, col]:
             ax.axvline(event["t"], color="red", ls="--")

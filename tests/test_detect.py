@@ -76,9 +76,20 @@ def test_a_voxel_needs_more_than_one_detection(cfg: Config) -> None:
 
 def test_existence_smoothing_keeps_its_level() -> None:
     series = np.r_[np.ones(50), np.zeros(50)]
-    smooth = smooth_existence(series, 10)
-    assert smooth[:40] == pytest.approx(1.0) and smooth[60:] == pytest.approx(0.0)
+    stamps = np.arange(100, dtype=np.int64) * 100_000_000  # 10 Hz
+    smooth = smooth_existence(series, stamps, 1.0)
+    assert smooth[:44] == pytest.approx(1.0) and smooth[56:] == pytest.approx(0.0)
     assert 0.3 < smooth[50] < 0.7
+
+
+def test_existence_smoothing_is_in_time_when_frames_are_sparse() -> None:
+    """A detector that looked every second, then at 10 Hz: the window spans the same time either way."""
+    t = np.r_[np.arange(0.0, 10.0, 1.0), np.arange(10.0, 12.0, 0.1)]
+    stamps = (t * 1e9).astype(np.int64)
+    smooth = smooth_existence(np.ones(len(t)), stamps, 2.0)
+    assert smooth == pytest.approx(1.0)
+    step = smooth_existence((t >= 10.5).astype(float), stamps, 2.0)
+    assert step[t < 9.5].max() == 0.0 and step[-1] == pytest.approx(1.0)
 
 
 def _cand(kind: str, start: float, end: float, hand: str = "right", pb: float = 0.9, pa: float = 0.1) -> Candidate:

@@ -30,10 +30,12 @@ class Detector(Protocol):
     """Boxes in one colour frame, scoring at least the floor it was made with.
 
     ``hands_px`` are the hand tips' pixels (N x 2), for a detector that also
-    looks closer around them (``select.measure.ssd.hand_crops``).
+    looks closer around them (``select.measure.ssd.hand_crops``). ``coarse``
+    False: only the native pass, for a frame looked at because a hand is near
+    an object that the native pass sees whole (``select.measure.look``).
     """
 
-    def detect(self, frame: Frame, hands_px: NDArray[np.float64]) -> list[Box]: ...
+    def detect(self, frame: Frame, hands_px: NDArray[np.float64], coarse: bool = True) -> list[Box]: ...
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,7 @@ class DetectorKind:
 
     make: Callable[[Recording, Config, float], Detector]
     classes: Callable[[Recording, Config], list[str]]
+    network: bool = True  # it runs a network on each frame it looks at (select.measure.look schedules it); recorded: False
 
 
 def _recorded(rec: Recording, cfg: Config, floor: float) -> Detector:
@@ -69,7 +72,7 @@ def _ssd_classes(rec: Recording, cfg: Config) -> list[str]:
 
 
 KINDS: dict[str, DetectorKind] = {
-    "recorded": DetectorKind(_recorded, lambda rec, cfg: sorted({d.box.class_id for d in rec.detections()})),
+    "recorded": DetectorKind(_recorded, lambda rec, cfg: sorted({d.box.class_id for d in rec.detections()}), network=False),
     "ssd-coco": DetectorKind(_ssd, _ssd_classes),
     "onnx": DetectorKind(_onnx, lambda rec, cfg: list(cfg.select.measure.onnx.classes)),
 }

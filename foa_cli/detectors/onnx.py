@@ -34,8 +34,8 @@ class OnnxDetector:
         self.cfg, self.min_score, self.nms_iou = cfg, min_score, nms_iou
         self.classes = list(cfg.classes)
 
-    def detect(self, frame: Frame, hands_px: NDArray[np.float64]) -> list[Box]:
-        """The boxes of one colour frame (the Detector protocol); the hands are not looked at."""
+    def detect(self, frame: Frame, hands_px: NDArray[np.float64], coarse: bool = True) -> list[Box]:
+        """The boxes of one colour frame (the Detector protocol); the hands are not looked at, and it has one pass."""
         return self.detect_image(frame.colour)
 
     def detect_image(self, image: NDArray[np.uint8]) -> list[Box]:

@@ -21,7 +21,7 @@ class RecordedDetector:
         self.stamps = np.zeros(0, dtype=np.int64)
         self.tolerance_ns = int(tolerance_s * 1e9)
 
-    def detect(self, frame: Frame, hands_px: NDArray[np.float64]) -> list[Box]:
+    def detect(self, frame: Frame, hands_px: NDArray[np.float64], coarse: bool = True) -> list[Box]:
         near: Sequence[Detection]
         if frame.recorded is None:
             if self.detections is None:

@@ -87,15 +87,16 @@ class SsdCoco:
                 boxes.append(Box(name, float(score), float((u0 + u1) / 2), float((v0 + v1) / 2), float(u1 - u0), float(v1 - v0)))
         return boxes
 
-    def detect(self, frame: Frame, hands_px: NDArray[np.float64]) -> list[Box]:
+    def detect(self, frame: Frame, hands_px: NDArray[np.float64], coarse: bool = True) -> list[Box]:
         """The boxes of one colour frame (the Detector protocol)."""
-        return self.detect_image(frame.colour, hands_px)
+        return self.detect_image(frame.colour, hands_px, coarse)
 
-    def detect_image(self, image: NDArray[np.uint8], hands_px: NDArray[np.float64]) -> list[Box]:
-        """Every box of every class scoring at least ``min_score``, merged across the views."""
+    def detect_image(self, image: NDArray[np.uint8], hands_px: NDArray[np.float64], coarse: bool = True) -> list[Box]:
+        """Every box of every class scoring at least ``min_score``, merged across the views (``coarse`` False: the
+        native pass and the hand crops only)."""
         h, w = image.shape[:2]
         boxes = self._run(image, (self.cfg.input_width, self.cfg.input_height), 0, 0)
-        for width, height in self.cfg.coarse_inputs:
+        for width, height in self.cfg.coarse_inputs if coarse else ():
             boxes += self._run(image, (width, height), 0, 0)
         if self.cfg.hand_crops:
             side = self.cfg.crop_px

@@ -229,7 +229,9 @@ def test_a_synthesized_k4a_recording_comes_back_where_the_synthesizer_put_it(tmp
     for rec in (imported, direct):
         for stage in ("parse", "select"):
             extra = ("--text", text) if stage == "parse" else ("--detector", "ssd-coco")
-            code, _, err = run(capsys, monkeypatch, stage, str(rec), "-o", str(tmp_path / "out"), *extra)
+            # every frame (2 Hz): the test is of the geometry, and the cup is looked at where it stands before the grasp
+            code, _, err = run(capsys, monkeypatch, "--set", "select.measure.look.every_s=0", stage, str(rec), "-o",
+                               str(tmp_path / "out"), *extra)
             assert code == 0, err
         from foa_cli import artifacts
 

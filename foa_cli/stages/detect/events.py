@@ -87,26 +87,54 @@ class GraspRelease:
     candidates: list[Candidate]
 
 
-def existence_window(frame_stamps: NDArray[np.int64], cfg: DetectConfig) -> int:
-    """Frames in the smoothing window: 10% of the demonstration (paper Fig. 4), at most window_max_s.
+def existence_window(frame_stamps: NDArray[np.int64], cfg: DetectConfig) -> float:
+    """The smoothing window (s): 10% of the demonstration (paper Fig. 4), at most window_max_s.
 
-    The cap is beyond the paper: in a long recording where one manipulation
-    takes a few seconds, 10% of the whole would blur it away.
+    In time, not in frames: a network detector looks sparsely where no hand
+    is near an object (select.measure.look), so the frames it looked at are
+    not evenly spaced. The cap is beyond the paper: in a long recording
+    where one manipulation takes a few seconds, 10% of the whole would blur
+    it away.
     """
     if len(frame_stamps) < 2:
-        return 1
-    rate = (len(frame_stamps) - 1) / max((int(frame_stamps[-1]) - int(frame_stamps[0])) / 1e9, 1e-9)
-    return max(1, int(round(min(cfg.window_fraction * len(frame_stamps), cfg.window_max_s * rate))))
+        return 0.0
+    n = len(frame_stamps)
+    span = (int(frame_stamps[-1]) - int(frame_stamps[0])) / 1e9 * n / (n - 1)  # the frames' span, one frame's share included
+    return min(cfg.window_fraction * span, cfg.window_max_s)
 
 
-def smooth_existence(exists: Array, window: int) -> Array:
-    """Moving average of a 0/1 series over ``window`` samples (centred, edges renormalised)."""
-    if window <= 1:
-        return exists.astype(np.float64)
-    kernel = np.ones(window)
-    num = np.convolve(exists.astype(np.float64), kernel, mode="same")
-    den = np.convolve(np.ones(len(exists)), kernel, mode="same")
-    return num / den
+def frame_weights(stamps_ns: NDArray[np.int64]) -> Array:
+    """The time each frame looked at stands for: half the gaps to its neighbours (an end frame: its one gap).
+
+    Equal where the frames are evenly spaced. Where a network detector
+    looked sparsely (no hand near an object) one frame stands for seconds of
+    a scene that nothing changed, and the frames it took densely (a hand
+    near, often hiding the object) do not outvote them.
+    """
+    if len(stamps_ns) < 2:
+        return np.ones(len(stamps_ns))
+    gap = np.diff(stamps_ns.astype(np.float64)) / 1e9
+    before = np.concatenate([[gap[0]], gap])
+    after = np.concatenate([gap, [gap[-1]]])
+    result: Array = 0.5 * (before + after)
+    return result
+
+
+def smooth_existence(exists: Array, stamps_ns: NDArray[np.int64], window_s: float) -> Array:
+    """Mean of a 0/1 series over the frames within ``window_s`` centred on each, weighted by the time each
+    stands for (:func:`frame_weights`; edges renormalised)."""
+    x = exists.astype(np.float64)
+    if window_s <= 0 or len(x) < 2:
+        return x
+    t = (stamps_ns - stamps_ns[0]) / 1e9
+    w = frame_weights(stamps_ns)
+    half = window_s / 2 + 1e-6  # a frame exactly half a window away counts (and rounding does not decide it)
+    lo = np.searchsorted(t, t - half, side="left")
+    hi = np.searchsorted(t, t + half, side="right")
+    total = np.concatenate([[0.0], np.cumsum(x * w)])
+    weight = np.concatenate([[0.0], np.cumsum(w)])
+    result: Array = (total[hi] - total[lo]) / (weight[hi] - weight[lo])
+    return result
 
 
 def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDArray[np.int64],
@@ -120,7 +148,8 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
     if len(loc.obs_det) == 0 or len(frame_stamps) == 0:
         return out
     window = existence_window(frame_stamps, cfg)
-    span_ns = int(window * (int(frame_stamps[-1]) - int(frame_stamps[0])) / max(len(frame_stamps) - 1, 1))
+    span_ns = int(window * 1e9)
+    weights = frame_weights(frame_stamps)
     frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
     voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
     for v, voxel in enumerate(voxels):
@@ -134,17 +163,17 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
             idx = frame_index.get(int(loc.det_stamp_ns[d]))
             if idx is not None:
                 exists[idx] = 1.0
-        prob = smooth_existence(exists, window)
+        prob = smooth_existence(exists, frame_stamps, window)
         limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
         for hand in HANDS:
-            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, limit, cfg, shape, span_ns)
+            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, weights, limit, cfg, shape, span_ns)
             if c is not None:
                 out.append(c)
     return out
 
 
 def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
-               stamps: NDArray[np.int64], tips: Array, frame_stamps: NDArray[np.int64], prob: Array, limit: float,
+               stamps: NDArray[np.int64], tips: Array, frame_stamps: NDArray[np.int64], prob: Array, weights: Array, limit: float,
                cfg: DetectConfig, shape_cfg: Optional[ShapeConfig], span_ns: int) -> Optional[Candidate]:
     ok = np.all(np.isfinite(tips), axis=1)
     if ok.sum() < 2:
@@ -158,9 +187,7 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
     secs = (st - st[0]) / 1e9
     start, end, still = dwell(secs, pos, i, visit, cfg)
     t = int(st[i])
-    before, after = prob[frame_stamps < t], prob[frame_stamps > t]
-    pb = float(before.mean()) if len(before) else float("nan")
-    pa = float(after.mean()) if len(after) else float("nan")
+    pb, pa = _mean(prob, weights, frame_stamps < t), _mean(prob, weights, frame_stamps > t)
     th = cfg.existence_threshold
     kind, rule = "unrelated", "approach"
     if pb >= th and pa < th:
@@ -201,13 +228,19 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
     base = int(st[0])
     span = (base + int(round(window[0] * 1e9)), base + int(round(window[1] * 1e9)))
     start_ns, end_ns = base + int(round(start * 1e9)), base + int(round(end * 1e9))
-    near_before = prob[(frame_stamps >= start_ns - span_ns) & (frame_stamps < start_ns)]
-    near_after = prob[(frame_stamps > end_ns) & (frame_stamps <= end_ns + span_ns)]
-    change = float(near_before.mean() - near_after.mean()) if len(near_before) and len(near_after) else 1.0
+    near_before = _mean(prob, weights, (frame_stamps >= start_ns - span_ns) & (frame_stamps < start_ns))
+    near_after = _mean(prob, weights, (frame_stamps > end_ns) & (frame_stamps <= end_ns + span_ns))
+    change = near_before - near_after if np.isfinite(near_before) and np.isfinite(near_after) else 1.0
     change = change if kind == "grasp" else -change
     return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, start_ns, end_ns, float(d[i]), pb, pa, kind,
                      (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span, centre, shape, float(d[still]),
                      change)
+
+
+def _mean(prob: Array, weights: Array, where: NDArray[np.bool_]) -> float:
+    """The existence probability's mean over the frames ``where``, each weighted by the time it stands for; NaN over none."""
+    w = weights[where]
+    return float((prob[where] * w).sum() / w.sum()) if len(w) and w.sum() > 0 else float("nan")
 
 
 def credibility(c: Candidate, cfg: DetectConfig) -> float:

@@ -15,7 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from foa_cli import detectors
-from foa_cli.config import Config
+from foa_cli.config import Config, LookConfig
+from foa_cli.detectors import Box
 from foa_cli.errors import RecordingError
 from foa_cli.geometry import Array, apply, invert
 from foa_cli.recording.reader import Recording
@@ -61,6 +62,50 @@ def _hands_px(rec: Recording, poses: Array, cam_T_env: NDArray[np.float64]) -> N
     return rec.camera.project(apply(cam_T_env, pts)) if len(pts) else np.zeros((0, 2))
 
 
+_BODY = "person"  # the demonstrator's own box holds their hands: never a reason to look
+
+
+def near_box(hands_px: NDArray[np.float64], boxes: list[Box], size: tuple[int, int], cfg: LookConfig,
+             classes: Optional[frozenset[str]] = None) -> Optional[bool]:
+    """Whether a hand tip's pixel lies in one of ``boxes`` (of ``classes``, when given: the ones the target may be),
+    scaled by ``near_scale`` about its centre: None when in none, True when in a large one (``coarse_share`` of
+    the frame's width or height), False when in small ones only."""
+    near: Optional[bool] = None
+    if not len(hands_px):
+        return near
+    for b in boxes:
+        if b.score < cfg.near_score or b.class_id == _BODY or (classes is not None and b.class_id not in classes):
+            continue
+        half = 0.5 * cfg.near_scale * np.array([b.w, b.h])
+        if bool(np.any(np.all(np.abs(hands_px - np.array([b.cx, b.cy])) <= half, axis=1))):
+            if b.w >= cfg.coarse_share * size[0] or b.h >= cfg.coarse_share * size[1]:
+                return True
+            near = False
+    return near
+
+
+def worth_a_look(stamp_ns: int, last_ns: Optional[int], near: Optional[bool], last_near: Optional[tuple[int, bool]],
+                 cfg: LookConfig) -> Optional[bool]:
+    """Whether a network detector looks at the frame at ``stamp_ns`` (select.measure.look), and how.
+
+    With every pass when it has not looked for ``every_s`` (``last_ns``: when
+    it last did). Also where a hand is near an object it found in the last
+    frame it looked at (``near``, from :func:`near_box`): where and when a
+    manipulation can begin; with the coarse passes only when that object is
+    large, since they are for objects too large for the native pass. And so
+    for ``linger_s`` after a hand was last near (``last_near``: when, and
+    whether a large one): a released object is seen where the hand left it.
+    Returns None (no look), True (every pass) or False (the native pass).
+    """
+    if cfg.every_s <= 0 or last_ns is None or stamp_ns - last_ns >= int(cfg.every_s * 1e9) - 1_000_000:
+        return True
+    if near is not None:
+        return near
+    if last_near is not None and stamp_ns - last_near[0] <= int(cfg.linger_s * 1e9):
+        return last_near[1]
+    return None
+
+
 def _poses(rec: Recording, skeleton: Optional[Skeleton], frame: Frame, gap: int) -> Array:
     """The bodies at the frame's stamp: every tracked body's, from the one pass; else the followed body's."""
     if frame.bodies is not None:
@@ -82,6 +127,10 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     floor = cfg.select.measure.min_score
     found = detectors.make(detector, rec, cfg, floor)
     crops = detector == "ssd-coco" and cfg.select.measure.ssd.hand_crops  # only ssd-coco looks around the hands
+    scheduled = detectors.kind(detector).network and cfg.select.measure.look.every_s > 0
+    last_ns: Optional[int] = None
+    last_boxes: list[Box] = []
+    last_near: Optional[tuple[int, bool]] = None  # when a hand was last near a box, and whether a large one
     # The recording's own skeleton comes with each frame, from the pass that reads the frames; MediaPipe's is
     # found first, in a pass of its own.
     skeleton = None if rec.skeleton_from_topic() else _optional_skeleton(rec)
@@ -90,15 +139,12 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     occ: list[tuple[int, Any, Any, Any]] = []
     surf: list[tuple[int, Any]] = []
     frames: list[int] = []
-    for i, frame in enumerate(_frames(rec)):
+
+    def look(frame: Frame, env_T_cam: NDArray[np.float64], poses: Array, hands: NDArray[np.float64], coarse: bool) -> list[Box]:
         frames.append(frame.stamp_ns)
-        env_T_cam = rec.camera_pose(frame)
-        if frame.bodies is None and skeleton is None and rec.skeleton_from_topic() and i == 0:
-            skeleton = _optional_skeleton(rec)  # frames not from a pass: the skeleton was read before
-        poses = _poses(rec, skeleton, frame, gap)
-        hands = _hands_px(rec, poses, invert(env_T_cam)) if crops else np.zeros((0, 2))
+        boxes = found.detect(frame, hands if crops else np.zeros((0, 2)), coarse)
         body: Optional[Array] = None  # the bodies' points, made when a box is first measured in 3D
-        for box in found.detect(frame, hands):
+        for box in boxes:
             if box.score < floor:
                 continue
             points_too = classes is None or box.class_id in classes
@@ -110,8 +156,28 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
             surf.append((len(rows), m.surface))
             rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent,
                          env_T_cam[:3, 3]))
+        return boxes
+
+    skipped: Optional[tuple[Frame, NDArray[np.float64], Array, NDArray[np.float64]]] = None
+    for i, frame in enumerate(_frames(rec)):
+        env_T_cam = rec.camera_pose(frame)
+        if frame.bodies is None and skeleton is None and rec.skeleton_from_topic() and i == 0:
+            skeleton = _optional_skeleton(rec)  # frames not from a pass: the skeleton was read before
+        poses = _poses(rec, skeleton, frame, gap)
+        hands = _hands_px(rec, poses, invert(env_T_cam)) if crops or scheduled else np.zeros((0, 2))
+        coarse: Optional[bool] = True
+        if scheduled:
+            near = near_box(hands, last_boxes, (cam.width, cam.height), cfg.select.measure.look, classes)
+            coarse = worth_a_look(frame.stamp_ns, last_ns, near, last_near, cfg.select.measure.look)
+            last_near = (frame.stamp_ns, near) if near is not None else last_near
+        if coarse is None:
+            skipped = (frame, env_T_cam, poses, hands)
+        else:
+            last_ns, last_boxes, skipped = frame.stamp_ns, look(frame, env_T_cam, poses, hands, coarse), None
         if progress:
             progress(i + 1)
+    if skipped is not None:  # the last frame is always looked at: the existence after a release late in the recording needs it
+        look(*skipped, True)
     return _table(rows, occ, surf, frames)
 
 

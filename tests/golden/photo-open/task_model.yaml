@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 7627dcb61af7c538
+inputs_sha256: 58bd26d78d06a8d9
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -24,16 +24,16 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007137774460
-    t: 7.137774
+    stamp_ns: 1760000007138662240
+    t: 7.138662
     location:
     - 9
-    - -6
+    - -7
     - 6
     position:
-    - 1.484
-    - -0.8346
-    - 0.9758
+    - 1.4844
+    - -0.9847
+    - 0.9756
   circle:
     centre:
     - 1.5188

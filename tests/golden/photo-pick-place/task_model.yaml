@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 42af0940c8410e73
+inputs_sha256: 0641df80196ca988
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -14,25 +14,25 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000002159756185
-    t: 2.159756
+    stamp_ns: 1760000002158496956
+    t: 2.158497
     location:
     - 7
     - -1
     - 5
     position:
-    - 1.0384
-    - -0.0977
+    - 1.0385
+    - -0.0978
     - 0.8001
   release:
-    stamp_ns: 1760000004917540096
-    t: 4.91754
+    stamp_ns: 1760000004917494498
+    t: 4.917494
     location:
     - 5
     - 2
     - 5
     position:
-    - 0.783
+    - 0.7829
     - 0.4427
     - 0.8002
   waypoints:
