@@ -117,8 +117,9 @@ def _poses(rec: Recording, skeleton: Optional[Skeleton], frame: Frame, gap: int)
 
 def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Progress = None,
                       classes: Optional[frozenset[str]] = None) -> DetectionTable:
-    """Detect every object in every frame and measure colour and 3D (paper III-B-2); with ``classes``, the 3D of
-    those classes' detections only (the others: box and colour)."""
+    """Detect every object in every frame looked at (a network detector's: :func:`worth_a_look`; recorded
+    detections: every frame) and measure colour and 3D (paper III-B-2); with ``classes``, the 3D of those classes'
+    detections only (the others: box and colour), and only their boxes are a reason to look."""
     rec.dropped.clear()  # counts of this pass only
     cam = rec.camera
     u, v = np.meshgrid(np.arange(cam.width, dtype=np.float64), np.arange(cam.height, dtype=np.float64))
