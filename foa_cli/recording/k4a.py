@@ -113,6 +113,19 @@ def parse_calibration(text: bytes, where: Path) -> dict[str, RawCamera]:
     return out
 
 
+def parse_accelerometer(text: bytes) -> Optional[tuple[Array, Array]]:
+    """calibration.json's accelerometer extrinsics (R, t: x_accel = R x_depth + t, m), or None without them."""
+    try:
+        for sensor in json.loads(text)["CalibrationInformation"].get("InertialSensors", []):
+            if sensor.get("SensorType") == "CALIBRATION_InertialSensorType_Accelerometer":
+                rt = sensor["Rt"]
+                return (np.array(rt["Rotation"], dtype=np.float64).reshape(3, 3),
+                        np.array(rt["Translation"], dtype=np.float64).reshape(3))
+    except (ValueError, KeyError, TypeError, AttributeError):
+        return None
+    return None
+
+
 @dataclass
 class Capture:
     """One frame of one track: its device timestamp (ns), and its data."""
@@ -141,6 +154,7 @@ class K4aRecording:
     depth: Optional[CameraCalibration]
     start_offset_ns: int
     tags: dict[str, str]
+    accel: Optional[tuple[Array, Array]] = None  # the accelerometer's pose from the depth camera: x_accel = R x_depth + t
 
 
 def open_k4a(path: Path) -> tuple[Any, K4aRecording]:
@@ -200,7 +214,8 @@ def _describe(path: Path, container: Any) -> K4aRecording:
         raise RecordingError(f"{path}: calibration.json: {err}") from err
     depth_cal = mode_camera(cams["depth"], DEPTH_MODES[depth_mode]) if depth_mode else None
     tags = {str(k): str(v) for k, v in container.metadata.items()}
-    return K4aRecording(path, fmt, res, depth_mode, colour_cal, depth_cal, int(tags.get("K4A_START_OFFSET_NS", "0") or 0), tags)
+    return K4aRecording(path, fmt, res, depth_mode, colour_cal, depth_cal, int(tags.get("K4A_START_OFFSET_NS", "0") or 0), tags,
+                        parse_accelerometer(bytes(attachment.data)))
 
 
 def captures(container: Any, info: K4aRecording) -> Iterator[Capture | ImuSample]:

@@ -5,7 +5,8 @@ Topics, as the Azure Kinect ROS driver publishes them:
   /rgb/image_raw (BGRA32, NV12, YUY2 decoded to bgra8), and /rgb/camera_info;
 - /depth/image_raw (16UC1 mm, the depth camera's own) and /depth/camera_info;
 - /depth_to_rgb/image_raw (16UC1 mm, registered to the colour camera) and /depth_to_rgb/camera_info;
-- /imu (sensor_msgs/Imu), /tf_static (camera_base, depth_camera_link, rgb_camera_link), /transcript with --text;
+- /imu (sensor_msgs/Imu, in imu_link), /tf_static (camera_base, depth_camera_link, rgb_camera_link, and imu_link when
+  the calibration has the accelerometer's extrinsics), /transcript with --text;
 - with ``hands="mediapipe"``, /body_tracking_data: the hands MediaPipe finds in the colour images, lifted to 3D
   with the registered depth, as the driver's joints (wrist, hand, hand tip, thumb of each side; body id 1).
 
@@ -41,14 +42,22 @@ def _camera_info(cam: CameraCalibration, stamp_ns: int, frame_id: str) -> dict[s
     return camera_info(cam.width, cam.height, cam.k, cam.d, stamp_ns, frame_id)
 
 
-def static_transforms(colour: CameraCalibration, stamp: int) -> dict[str, Any]:
-    """/tf_static: camera_base at the depth camera (its optical axis forward), and the colour camera from the calibration."""
+def static_transforms(colour: CameraCalibration, stamp: int, accel: Optional[tuple[np.ndarray, np.ndarray]] = None) -> dict[str, Any]:
+    """/tf_static: camera_base at the depth camera (its optical axis forward), the colour camera from the calibration,
+    and imu_link (the accelerometer's frame, which /imu's samples are in) when the calibration has it."""
     base_T_depth = make_transform(np.zeros(3), matrix_to_quat(BASE_R_OPTICAL))
-    depth_T_colour_inv = np.eye(4)
-    depth_T_colour_inv[:3, :3], depth_T_colour_inv[:3, 3] = colour.depth_R, colour.depth_t  # x_colour = R x_depth + t
-    base_T_colour = base_T_depth @ invert(depth_T_colour_inv)
-    return {"transforms": [transform_stamped("camera_base", "depth_camera_link", base_T_depth, stamp),
-                           transform_stamped("camera_base", "rgb_camera_link", base_T_colour, stamp)]}
+
+    def from_depth(r: np.ndarray, t: np.ndarray) -> np.ndarray:  # base_T_sensor of a sensor at x_sensor = R x_depth + t
+        sensor_T_depth = np.eye(4)
+        sensor_T_depth[:3, :3], sensor_T_depth[:3, 3] = r, t
+        result: np.ndarray = base_T_depth @ invert(sensor_T_depth)
+        return result
+
+    frames = [transform_stamped("camera_base", "depth_camera_link", base_T_depth, stamp),
+              transform_stamped("camera_base", "rgb_camera_link", from_depth(colour.depth_R, colour.depth_t), stamp)]
+    if accel is not None:
+        frames.append(transform_stamped("camera_base", "imu_link", from_depth(*accel), stamp))
+    return {"transforms": frames}
 
 
 def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "none",
@@ -86,7 +95,7 @@ def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "n
             for item in captures(container, info):
                 if first is None:
                     first = item.stamp_ns
-                    put("/tf_static", "tf2_msgs/TFMessage", static_transforms(info.colour, first), first)
+                    put("/tf_static", "tf2_msgs/TFMessage", static_transforms(info.colour, first, info.accel), first)
                     if text:
                         put("/transcript", "std_msgs/String", {"data": text}, first)
                 if isinstance(item, ImuSample):

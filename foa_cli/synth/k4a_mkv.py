@@ -10,12 +10,18 @@ colour camera's pose from the depth camera. ``foa import`` brings it back.
 
 One difference from the recorder: FFmpeg's Matroska muxer writes no raw
 16-bit video, so the depth track is FFV1 (lossless) where the recorder writes
-``b16g``; PyAV decodes both to the same millimetres.
+``b16g``; PyAV decodes both to the same millimetres. And it writes no track of
+raw bytes, so the IMU track (the accelerometer's reaction to gravity in its
+own frame, and a still gyroscope, at 200 Hz, in the recorder's 40-byte
+records; the calibration has the accelerometer's extrinsics) is an ASS
+subtitle track whose blocks pass through as they are, where the recorder's
+is ``S_K4A/IMU``.
 """
 
 from __future__ import annotations
 
 import json
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +47,15 @@ COLOUR_MODE, DEPTH_MODE = "720P", "NFOV_UNBINNED"
 DEPTH_K = np.array([[504.6, 0.0, 322.8], [0.0, 504.7, 338.8], [0.0, 0.0, 1.0]])
 DEPTH_D = np.array([0.55, -0.02, 2e-5, -7e-5, -0.003, 0.89, 0.086, -0.014])
 START_OFFSET_NS = 336_277_000
+# The accelerometer's pose from the depth camera (x_accel = R x_depth + t), a real device's (the fixture's), rounded.
+ACCEL_R = np.array([[0.0019, 0.1085, -0.9941], [-1.0, -0.0026, -0.0022], [-0.0029, 0.9941, 0.1085]])
+ACCEL_T = np.array([-0.051, 0.0035, 0.0013])
+IMU_HZ = 200.0  # the device samples at 1.6 kHz; a tenth of that is plenty for gravity
+GRAVITY = 9.80665
+# FFmpeg's Matroska muxer writes no track of raw bytes, but an ASS subtitle track's blocks pass through as they
+# are: the IMU track is written as one (the recorder's own is S_K4A/IMU), and PyAV reads its blocks back the same.
+_ASS_HEADER = (b"[Script Info]\nScriptType: v4.00+\n\n[Events]\n"
+               b"Format: Layer, Start, End, Style, Name, MarginL, MarginR, MarginV, Effect, Text\n")
 
 
 def _unitize(k: Array, d: Array, mode: tuple[tuple[int, int], tuple[int, int], tuple[int, int]]) -> list[float]:
@@ -65,7 +80,26 @@ def calibration_json(colour_k: Array, colour_d: Array, colour_T_depth: Array) ->
                    _unitize(DEPTH_K, DEPTH_D, DEPTH_MODES[DEPTH_MODE]), (1024, 1024), np.eye(4)),
             camera("CALIBRATION_CameraPurposePhotoVideo", "CALIBRATION_CameraLocationPV0",
                    _unitize(colour_k, colour_d, COLOUR_RESOLUTIONS[COLOUR_MODE]), (4096, 3072), colour_T_depth)]
-    return json.dumps({"CalibrationInformation": {"Cameras": cams}}, indent=1).encode()
+    def inertial(kind: str, rt: tuple[Array, Array]) -> dict[str, Any]:
+        return {"SensorType": f"CALIBRATION_InertialSensorType_{kind}",
+                "Rt": {"Rotation": [float(x) for x in rt[0].ravel()], "Translation": [float(x) for x in rt[1]]}}
+
+    imu = [inertial("Gyro", (ACCEL_R, np.zeros(3))), inertial("Accelerometer", (ACCEL_R, ACCEL_T))]
+    return json.dumps({"CalibrationInformation": {"Cameras": cams, "InertialSensors": imu}}, indent=1).encode()
+
+
+def imu_block(t0: float, t1: float, up_depth: Array, rng: np.random.Generator) -> bytes:
+    """The IMU samples from t0 to t1 (s) as the recorder's IMU track holds them: each the accelerometer's device
+    timestamp (ns), its 3 floats (m/s^2: the reaction to gravity, pointing up), the gyroscope's timestamp and its 3."""
+    import struct
+
+    out = []
+    for k in range(int(np.ceil(t0 * IMU_HZ - 1e-9)), int(np.ceil(t1 * IMU_HZ - 1e-9))):
+        at = START_OFFSET_NS + int(round(k / IMU_HZ * 1e9))
+        accel = ACCEL_R @ up_depth * GRAVITY + rng.normal(0.0, 0.02, 3)  # the device's accelerometer noise is about 0.02 m/s^2
+        gyro = rng.normal(0.0, 0.002, 3)
+        out.append(struct.pack("<Q3fQ3f", at, *accel, at, *gyro))
+    return b"".join(out)
 
 
 def cameras(scenario: str, photos: bool) -> tuple[Camera, Camera, Array]:
@@ -95,6 +129,7 @@ def write_k4a_mkv(scenario: str, condition: str, seed: int, out: Path, opts: Syn
     d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration, opts.skeleton_hz)
     colour_cam, depth_cam, colour_T_depth = cameras(scenario, opts.photos)
     rng = np.random.default_rng([seed, 31])
+    imu_rng = np.random.default_rng([seed, 37])  # its own: the images do not change with the IMU's samples
     tmp = out.with_name(f".{out.name}.part")
     try:
         with av.open(str(tmp), "w", format="matroska") as c:
@@ -106,6 +141,10 @@ def write_k4a_mkv(scenario: str, condition: str, seed: int, out: Path, opts: Syn
             depth = c.add_stream("ffv1", rate=int(round(opts.rate_hz)))
             depth.width, depth.height, depth.pix_fmt = depth_cam.width, depth_cam.height, "gray16le"
             depth.metadata.update({"title": "DEPTH", "K4A_DEPTH_MODE": DEPTH_MODE})
+            imu = c.add_stream("ass")
+            imu.codec_context.extradata = _ASS_HEADER
+            imu.metadata.update({"title": "IMU", "K4A_IMU_MODE": "ON"})
+            up_depth = depth_cam.pose[:3, :3].T @ np.array([0.0, 0.0, 1.0])  # the world's up, in the depth camera
             c.add_attachment("calibration.json", "application/octet-stream",
                              calibration_json(colour_cam.k, colour_cam.d, colour_T_depth))
             n = int(d.duration * opts.rate_hz)
@@ -124,6 +163,13 @@ def write_k4a_mkv(scenario: str, condition: str, seed: int, out: Path, opts: Syn
                 dframe.pts = i
                 for p in depth.encode(dframe):
                     c.mux(p)
+                block = imu_block(t, t + 1 / opts.rate_hz, up_depth, imu_rng)
+                if block:
+                    packet = av.Packet(block)
+                    packet.stream, packet.time_base = imu, Fraction(1, 1000)
+                    packet.pts = packet.dts = int(round(t * 1000))
+                    packet.duration = int(round(1000 / opts.rate_hz))
+                    c.mux(packet)
             for stream in (colour, depth):
                 for p in stream.encode():
                     c.mux(p)

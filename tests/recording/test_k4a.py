@@ -100,6 +100,11 @@ def test_the_real_recording_imports_with_every_role_but_the_skeleton(tmp_path: P
     roles = json.loads(text)["roles"]
     missing = {name for name, role in roles.items() if not role["topic"]}
     assert missing == {"skeleton", "transcript", "tf", "detections"}
+    # Its one IMU sample, through the calibration's accelerometer extrinsics (imu_link): the mug stands on a
+    # table, the camera upright and pitched down a little, so up is the colour camera's -y, tilted toward +z.
+    g = _gravity(out, "rgb_camera_link")
+    assert np.linalg.norm(g) == pytest.approx(9.8, abs=0.3)
+    assert g[1] / np.linalg.norm(g) < -0.95 and g[2] > 0
 
 
 @needs_shared
@@ -248,6 +253,26 @@ def test_a_synthesized_k4a_recording_comes_back_where_the_synthesizer_put_it(tmp
     # truth's within 1 cm. The import's frame is the camera's, whose up foa does not know: no shape is fitted there.
     assert centres[0] == [] and centres[1]
     assert min(np.linalg.norm(np.array(c) - truth["target"]["grasp_position"]) for c in centres[1]) < 0.01
+
+    # The IMU track: its accelerometer, through /tf_static's imu_link and the camera's pose, points up in the world.
+    g = _gravity(imported, "rgb_camera_link")
+    up = world_T_colour[:3, :3] @ g
+    assert np.linalg.norm(up) == pytest.approx(9.81, abs=0.05)
+    assert up[2] / np.linalg.norm(up) > np.cos(np.radians(0.5))
+
+
+def _gravity(rec_path: Path, frame: str) -> np.ndarray:
+    """The mean of /imu's linear acceleration (at rest: the reaction to gravity, up), in ``frame`` through TF."""
+    from foa_cli import pipeline
+    from foa_cli.config import load_config
+
+    rec = pipeline.shared_recording(rec_path, load_config())
+    samples = [(m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z, m.header.frame_id)
+               for _, m in rec.messages({"/imu"})]
+    assert samples and {s[3] for s in samples} == {"imu_link"}
+    rotation = rec.tf.lookup(frame, "imu_link", 0)[:3, :3]
+    result: np.ndarray = rotation @ np.mean([s[:3] for s in samples], axis=0)
+    return result
 
 
 @needs_shared
