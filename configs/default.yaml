@@ -13,6 +13,7 @@ recording:
     tf_static: /tf_static                         # (str) tf2_msgs/TFMessage, static transforms
     transcript: /transcript                       # (str) std_msgs/String, joined in time order
     detections: /detections                       # (str) vision_msgs/Detection2DArray from an upstream detector (optional)
+    imu: /imu                                     # (str) sensor_msgs/Imu (optional): where the environment frame is the camera's, its gravity says which way is up
   env_frame: world             # (str) environment frame; when the TF tree lacks it, the colour camera's frame is used
   depth_pair_tolerance_s: 0.05 # (float) a depth image pairs with the colour image nearest in stamp, within this many seconds
   skeleton_max_gap_s: 0.25     # (float) the skeleton is interpolated across gaps up to this many seconds, else no sample

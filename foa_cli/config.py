@@ -38,6 +38,7 @@ class Topics:
     tf_static: str
     transcript: str
     detections: str
+    imu: str
 
 
 @dataclass(frozen=True)

@@ -86,6 +86,16 @@ def rotation_about(axis: Array, angle: float) -> Array:
     return result
 
 
+def rotation_to_z(up: Array) -> Array:
+    """The smallest rotation that takes the unit vector ``up`` to +z (about their common perpendicular)."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(up, z)
+    s, c = float(np.linalg.norm(axis)), float(np.dot(up, z))
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    return rotation_about(axis / s, float(np.arctan2(s, c)))
+
+
 def min_jerk(s: Array) -> Array:
     """The minimum-jerk position profile (Flash and Hogan, 1985): 0 at s <= 0, 1 at s >= 1."""
     s = np.clip(s, 0.0, 1.0)

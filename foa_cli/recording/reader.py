@@ -19,6 +19,7 @@ import numpy as np
 
 from foa_cli.config import RecordingConfig
 from foa_cli.errors import RecordingError
+from foa_cli.geometry import rotation_to_z
 from foa_cli.recording import decode, fastcdr, mcapio
 from foa_cli.recording.files import file_fingerprint, recording_files, recording_name
 from foa_cli.recording.prefetch import prefetched
@@ -233,6 +234,32 @@ class Recording:
         """Whether the environment frame's z is up: the configured frame (a world, map or base frame is, by ROS's
         REP 103), not the camera's own, whose z is its line of sight."""
         return self.env_frame == self.cfg.env_frame
+
+    @cached_property
+    def levelling(self) -> Optional[np.ndarray]:
+        """A rotation that takes the environment frame to one whose z is up: the identity where it is
+        (:attr:`upright`); else from the IMU's gravity (the mean of its first second of linear acceleration, the
+        reaction to gravity, up, taken into the environment frame through TF); None without either."""
+        if self.upright:
+            return np.eye(3)
+        if not self.has("imu"):
+            return None
+        samples, frame, first = [], "", None
+        try:
+            for raw, msg in self.messages({self.roles["imu"].topic or ""}, direct=True):
+                a = msg.linear_acceleration
+                samples.append((float(a.x), float(a.y), float(a.z)))
+                frame = frame or str(msg.header.frame_id)
+                first = raw.log_time_ns if first is None else first
+                if raw.log_time_ns - first > 1_000_000_000:
+                    break
+            rotation = self.tf.lookup(self.env_frame, frame, int(first or 0))[:3, :3]
+        except (KeyError, RecordingError, AttributeError):
+            return None
+        up = rotation @ np.mean(samples, axis=0) if samples else np.zeros(3)
+        if not 5.0 < float(np.linalg.norm(up)) < 15.0:  # not gravity at rest (a moving camera, or not m/s^2)
+            return None
+        return rotation_to_z(up / np.linalg.norm(up))
 
     def env_frame_in(self, tf: TfBuffer) -> str:
         cam = self.camera.frame_id

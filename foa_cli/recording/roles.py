@@ -21,6 +21,7 @@ ROLE_TYPES: dict[str, tuple[str, ...]] = {
     "tf": ("tf2_msgs/msg/TFMessage",),
     "transcript": ("std_msgs/msg/String",),
     "detections": ("vision_msgs/msg/Detection2DArray",),
+    "imu": ("sensor_msgs/msg/Imu",),
 }
 # TF topics share one type; only their names tell them apart.
 _BY_NAME_ONLY = {"tf", "tf_static"}

@@ -249,10 +249,14 @@ def test_a_synthesized_k4a_recording_comes_back_where_the_synthesizer_put_it(tmp
     world_T_colour = np.array(truth["k4a"]["world_T_colour"])
     via_mkv = world_T_colour[:3, :3] @ rest[0] + world_T_colour[:3, 3]  # the import's frame is the colour camera's
     assert np.linalg.norm(via_mkv - rest[1]) < 0.01
-    # The cup's centre, from the cylinder fitted to its depth points, where z is up (the synthesizer's world): the
-    # truth's within 1 cm. The import's frame is the camera's, whose up foa does not know: no shape is fitted there.
-    assert centres[0] == [] and centres[1]
-    assert min(np.linalg.norm(np.array(c) - truth["target"]["grasp_position"]) for c in centres[1]) < 0.01
+    # The cup's centre, from the cylinder fitted to its depth points where up is known: the truth's within 1 cm,
+    # both ways. The MCAP's frame is the synthesizer's world (z up); the import's is the colour camera's, levelled
+    # with the IMU's gravity (through imu_link), the centre given back in the camera's frame.
+    assert centres[0] and centres[1]
+    truth_centre = np.array(truth["target"]["grasp_position"])
+    assert min(np.linalg.norm(np.array(c) - truth_centre) for c in centres[1]) < 0.01
+    in_world = [world_T_colour[:3, :3] @ np.array(c) + world_T_colour[:3, 3] for c in centres[0]]
+    assert min(np.linalg.norm(c - truth_centre) for c in in_world) < 0.01
 
     # The IMU track: its accelerometer, through /tf_static's imu_link and the camera's pose, points up in the world.
     g = _gravity(imported, "rgb_camera_link")

@@ -214,7 +214,7 @@ def signed_distance(tips: Array, surface: Array, cam: Array, ray_radius: float) 
 
 
 def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets: NDArray[np.int64], loc: Locations,
-                     grasp: bool, cfg: DetectConfig, shape_cfg: ShapeConfig) -> Optional[tuple[float, Shape]]:
+                     grasp: bool, cfg: DetectConfig, shape_cfg: ShapeConfig, level: Optional[Array] = None) -> Optional[tuple[float, Shape]]:
     """When the tip met a round target's surface before the hold at ``still`` (grasp), or left it after (release).
 
     A tip that rests inside the surface (the fingers closed on past first
@@ -224,12 +224,16 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
     The crossing is kept on the side of it where contact lies, within
     ``closure_max_s``. Returns the moment and the shape; None when the
     target is not round at the hand's height or its surface is unknown.
+    ``level`` takes the environment frame to one whose z is up; the shape is
+    fitted, and returned, in that frame.
     """
     keep = np.isin(loc.surf_det, dets)
     if keep.sum() < shape_cfg.min_points or not len(loc.det_cam):
         return None
     points = loc.surf_xyz[keep].astype(np.float64)
     cam = np.median(loc.det_cam[dets], axis=0)
+    if level is not None:
+        points, cam, tips = points @ level.T, level @ cam, tips @ level.T
     hold = np.abs(secs - secs[still]) <= cfg.hold_s
     shape = round_shape(points, cam, float(np.median(tips[hold, 2])), shape_cfg)
     if shape is None:

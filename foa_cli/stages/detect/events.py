@@ -138,11 +138,13 @@ def smooth_existence(exists: Array, stamps_ns: NDArray[np.int64], window_s: floa
 
 
 def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDArray[np.int64],
-               hands: dict[str, Array], cfg: DetectConfig, shape: Optional[ShapeConfig]) -> list[Candidate]:
+               hands: dict[str, Array], cfg: DetectConfig, shape: Optional[ShapeConfig],
+               level: Optional[Array] = None) -> list[Candidate]:
     """Every T_i of Eq. 1, for both hands and every voxel with more than one target detection.
 
-    ``shape``: how the target's round shape is fitted (the surface rule's); None where the environment frame's
-    z is not up, and then no shape is fitted (the window rule).
+    ``shape``: how the target's round shape is fitted (the surface rule's); None where up is not known, and then
+    no shape is fitted (the window rule). ``level``: the rotation that takes the environment frame to one whose z
+    is up (Recording.levelling); the shape is fitted there, its centre given back in the environment frame.
     """
     out: list[Candidate] = []
     if len(loc.obs_det) == 0 or len(frame_stamps) == 0:
@@ -166,7 +168,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
         prob = smooth_existence(exists, frame_stamps, window)
         limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
         for hand in HANDS:
-            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, weights, limit, cfg, shape, span_ns)
+            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, weights, limit, cfg, shape, span_ns, level)
             if c is not None:
                 out.append(c)
     return out
@@ -174,7 +176,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
 
 def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
                stamps: NDArray[np.int64], tips: Array, frame_stamps: NDArray[np.int64], prob: Array, weights: Array, limit: float,
-               cfg: DetectConfig, shape_cfg: Optional[ShapeConfig], span_ns: int) -> Optional[Candidate]:
+               cfg: DetectConfig, shape_cfg: Optional[ShapeConfig], span_ns: int, level: Optional[Array] = None) -> Optional[Candidate]:
     ok = np.all(np.isfinite(tips), axis=1)
     if ok.sum() < 2:
         return None
@@ -202,9 +204,10 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
         # The object at rest: before a grasp, after a release (the paper's assumption 2: it does not move by itself).
         side = dets[loc.det_stamp_ns[dets] < t] if kind == "grasp" else dets[loc.det_stamp_ns[dets] > t]
         touch, rule = None, cfg.contact
-        if cfg.contact == "surface" and shape_cfg is not None and (crossing := surface_crossing(secs, pos, still, kin, side, loc, kind == "grasp", cfg, shape_cfg)):
+        if cfg.contact == "surface" and shape_cfg is not None and (crossing := surface_crossing(secs, pos, still, kin, side, loc, kind == "grasp", cfg, shape_cfg, level)):
             touch, fitted = crossing
-            centre, shape = fitted.centre_3d, fitted.kind
+            c3 = np.array(fitted.centre_3d) if level is None else level.T @ np.array(fitted.centre_3d)
+            centre, shape = (float(c3[0]), float(c3[1]), float(c3[2])), fitted.kind
         if touch is None:
             # Not round where the hand holds it (a door, a handle): the fingertip meets it between reaching the
             # surface and the hand's rest; which, the recording cannot tell (see the README): the middle.

@@ -188,17 +188,27 @@ def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, targe
         m = np.median(table.xyz[ix], axis=0)
         return round(float(m[0]), 4), round(float(m[1]), 4), round(float(m[2]), 4)
 
+    level = rec.levelling  # a round shape stands on the vertical: fitted where up is known (z, or the IMU's gravity)
+
     def located(v: tuple[int, int, int], ix: list[int]) -> TargetVoxel:
         points = table.surf_xyz[np.isin(table.surf_det, ix)].astype(np.float64)
-        if not rec.upright or len(points) < cfg.shape.min_points:  # a round shape stands on z: only where z is up
+        if level is None or len(points) < cfg.shape.min_points:
             return TargetVoxel(v, len(ix), median(ix))
-        # The slice through the object's middle: halfway up its seen points (their median is the top's, seen from above).
-        middle = 0.5 * float(points[:, 2].min() + points[:, 2].max())
-        shape = round_shape(points, np.median(table.cam_xyz[ix], axis=0), middle, cfg.shape)
+        points = points @ level.T
+        # The object where it stands: the detections whose top is at the voxel's usual height (a detection of it
+        # lifted, as the hand takes it, is left out), and the slice through its middle, halfway up their seen points
+        # (the points' median is the top's, seen from above).
+        det = table.surf_det[np.isin(table.surf_det, ix)]
+        ends = {int(d): (float(points[det == d, 2].min()), float(points[det == d, 2].max())) for d in np.unique(det)}
+        top = float(np.median([hi for _, hi in ends.values()]))
+        standing = [d for d, (_, hi) in ends.items() if abs(hi - top) <= cfg.shape.slice_half_m]
+        points = points[np.isin(det, standing)]
+        middle = float(np.median([0.5 * (ends[d][0] + ends[d][1]) for d in standing]))
+        shape = round_shape(points, level @ np.median(table.cam_xyz[ix], axis=0), middle, cfg.shape)
         if shape is None:
             return TargetVoxel(v, len(ix), median(ix))
-        c = shape.centre_3d
-        return TargetVoxel(v, len(ix), median(ix), (round(c[0], 4), round(c[1], 4), round(c[2], 4)), shape.kind)
+        c = level.T @ np.array(shape.centre_3d)
+        return TargetVoxel(v, len(ix), median(ix), (round(float(c[0]), 4), round(float(c[1]), 4), round(float(c[2]), 4)), shape.kind)
 
     return Selected(
         key, rec.name, rec.env_frame, str(det_meta["detector"]), target, sel.target_class, int(len(table.frame_stamp_ns)),

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 58bd26d78d06a8d9
+inputs_sha256: 165ba400010143d3
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

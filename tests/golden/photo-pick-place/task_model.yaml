@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 0641df80196ca988
+inputs_sha256: 9afc344ab7f656e2
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
