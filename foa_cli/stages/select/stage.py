@@ -200,9 +200,11 @@ def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, targe
         # (the points' median is the top's, seen from above).
         det = table.surf_det[np.isin(table.surf_det, ix)]
         ends = {int(d): (float(points[det == d, 2].min()), float(points[det == d, 2].max())) for d in np.unique(det)}
-        top = float(np.median([hi for _, hi in ends.values()]))
+        top = float(np.sort([hi for _, hi in ends.values()])[len(ends) // 2])  # a detection's own: at least it stands
         standing = [d for d, (_, hi) in ends.items() if abs(hi - top) <= cfg.shape.slice_half_m]
         points = points[np.isin(det, standing)]
+        if len(points) < cfg.shape.min_points:
+            return TargetVoxel(v, len(ix), median(ix))
         middle = float(np.median([0.5 * (ends[d][0] + ends[d][1]) for d in standing]))
         shape = round_shape(points, level @ np.median(table.cam_xyz[ix], axis=0), middle, cfg.shape)
         if shape is None:
