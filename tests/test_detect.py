@@ -120,6 +120,21 @@ def test_the_same_hand_is_preferred(cfg: Config) -> None:
     assert result.release is left_release
 
 
+def test_a_hand_that_lingers_where_nothing_changes_is_not_the_grasp(cfg: Config) -> None:
+    """Eq. 1's before and after span the whole recording, so a hand resting by the fridge seconds before it opens
+    the door looks like a grasp too; the existence near its dwell does not change, nor does it hold near."""
+    import dataclasses
+
+    linger = dataclasses.replace(_cand("grasp", 2.0, 2.6), change=0.0, hold_distance_m=0.04)
+    grasp = dataclasses.replace(_cand("grasp", 5.0, 5.2, pb=0.8), change=0.9, hold_distance_m=0.04)
+    release = dataclasses.replace(_cand("release", 7.0, 7.5), change=0.9, hold_distance_m=0.04)
+    assert choose([linger, grasp, release], cfg.detect).grasp is grasp
+    # Of the candidates of one dwell, the one where the hand held nearest stands for it, not where it passed nearest.
+    passed = dataclasses.replace(_cand("grasp", 5.0, 5.2), distance_m=0.02, hold_distance_m=0.08, change=0.9)
+    held = dataclasses.replace(_cand("grasp", 5.0, 5.2), distance_m=0.05, hold_distance_m=0.05, change=0.9)
+    assert choose([passed, held, release], cfg.detect).grasp is held
+
+
 def test_circle_fit_recovers_a_door_swing() -> None:
     hinge, radius = np.array([1.0, -0.5, 0.9]), 0.45
     angles = np.linspace(0, 1.4, 40)

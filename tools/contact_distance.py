@@ -18,7 +18,7 @@ from foa_cli.config import load_config
 from foa_cli.recording.files import find_recordings, recording_name
 from foa_cli.recording.reader import Recording
 from foa_cli.stages.detect import contact, events
-from foa_cli.stages.detect.locations import locations
+from foa_cli.stages.detect.stage import grasp_release
 
 cfg = load_config()
 rows: list[dict[str, object]] = []
@@ -45,11 +45,8 @@ for rec_path in find_recordings(data):
         continue
     arrays = artifacts.read_npz(folder / "select.npz")
     rec = Recording(rec_path, cfg.recording)
-    sk = rec.skeleton()
-    tips = {"left": sk.joint(cfg.recording.handtip_left), "right": sk.joint(cfg.recording.handtip_right)}
-    loc = locations(arrays, arrays["target_mask"], cfg.select.measure.voxel_size_m, cfg.detect)
     spy.last = None
-    res = events.choose(events.candidates(loc, arrays["frame_stamp_ns"], sk.stamps_ns, tips, cfg.detect, cfg.select.shape), cfg.detect)
+    res, _, _ = grasp_release(rec, arrays, arrays["target_mask"], cfg)
     k = truth["kinematics"]
     g = res.grasp
     err = None if g is None else (g.event_ns - truth["grasp"]["stamp_ns"]) / 1e9

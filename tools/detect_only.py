@@ -18,9 +18,7 @@ from foa_cli.config import load_config
 from foa_cli.eval.outcome import Outcome, markdown_table, outcome, summarise, truth_of
 from foa_cli.eval.runner import every_point
 from foa_cli.recording.files import find_recordings, recording_name
-from foa_cli.stages.detect.events import candidates, choose
-from foa_cli.stages.detect.locations import locations
-from foa_cli.stages.detect.stage import Event
+from foa_cli.stages.detect.stage import Event, grasp_release
 
 
 def one(cfg_over: tuple[str, ...], rec_path: Path, runs: Path) -> Outcome:
@@ -33,11 +31,7 @@ def one(cfg_over: tuple[str, ...], rec_path: Path, runs: Path) -> Outcome:
         return outcome(name, truth, "verbal-foa", None, None, "no select.npz")
     rec = pipeline.shared_recording(rec_path, cfg)
     arrays = artifacts.read_npz(folder / artifacts.SELECT_NPZ, artifacts.SELECT_SCHEMA)
-    skeleton = rec.skeleton()
-    tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
-    loc = locations(arrays, arrays["target_mask"], cfg.select.measure.voxel_size_m, cfg.detect)
-    shape = cfg.select.shape if rec.upright else None
-    result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape), cfg.detect)
+    result, _, _ = grasp_release(rec, arrays, arrays["target_mask"], cfg)
     g = Event.of(rec, result.grasp).to_doc() if result.grasp else None
     r = Event.of(rec, result.release).to_doc() if result.release else None
     return outcome(name, truth, "verbal-foa", g, r)

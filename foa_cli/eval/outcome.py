@@ -18,9 +18,8 @@ from typing import Any, Optional
 import numpy as np
 
 from foa_cli.config import Config
-from foa_cli.recording.types import Skeleton
-from foa_cli.stages.detect.events import candidates, choose
-from foa_cli.stages.detect.locations import locations
+from foa_cli.recording.reader import Recording
+from foa_cli.stages.detect.stage import grasp_release
 
 CONDITIONS = ("clean", "spatial", "temporal", "both")
 
@@ -62,12 +61,10 @@ def outcome(rec: str, truth: dict[str, Any], method: str, grasp: Optional[dict[s
     return Outcome(rec, truth["scenario"], truth["condition"], method, g, r, hand, pos, error, variant)
 
 
-def no_foa(arrays: dict[str, Any], skeleton: Skeleton, cfg: Config) -> tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]:
-    """The grasp-release detector over every detected object with a 3D position (no FoA filter)."""
+def no_foa(arrays: dict[str, Any], rec: Recording, cfg: Config) -> tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]:
+    """The grasp-release detector over every detected object with a 3D position (no FoA filter), as detect runs it."""
     every = np.all(np.isfinite(arrays["xyz"]), axis=1) & (arrays["score"] >= cfg.select.foa.min_score)
-    loc = locations(arrays, every, cfg.select.measure.voxel_size_m, cfg.detect)
-    tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
-    result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, cfg.select.shape), cfg.detect)
+    result, _, _ = grasp_release(rec, arrays, every, cfg)
 
     def event(c: Any) -> Optional[dict[str, Any]]:
         return None if c is None else {"stamp_ns": c.event_ns, "hand": c.hand, "position": list(c.position)}

@@ -17,6 +17,7 @@ from foa_cli.errors import FoaError, UsageError
 from foa_cli.eval import bsn
 from foa_cli.eval.outcome import Outcome, histogram_figure, markdown_table, no_foa, outcome, summarise, truth_of
 from foa_cli.recording.files import find_recordings, recording_name
+from foa_cli.recording.reader import Recording
 from foa_cli.recording.types import Skeleton
 from foa_cli.stages.detect.stage import detect_recording
 from foa_cli.stages.parse.backends import load_backend, resolve_backend
@@ -50,8 +51,9 @@ def _one(args: tuple[Config, Path, Path]) -> tuple[list[Outcome], Optional[dict[
     except FoaError as err:
         results.append(outcome(name, truth, "verbal-foa", None, None, str(err)))
     try:
-        arrays, skeleton = _measured(cfg, rec_path, out)
-        g, r = no_foa(arrays, skeleton, cfg)
+        arrays, rec = _measured(cfg, rec_path, out)
+        skeleton = rec.skeleton()
+        g, r = no_foa(arrays, rec, cfg)
         results.append(outcome(name, truth, "no-foa", g, r))
         seq = {"stamps_ns": skeleton.stamps_ns, "x": _features(cfg, arrays, skeleton, truth)}
     except FoaError as err:
@@ -60,11 +62,11 @@ def _one(args: tuple[Config, Path, Path]) -> tuple[list[Outcome], Optional[dict[
     return results, seq
 
 
-def _measured(cfg: Config, rec_path: Path, out: Path) -> tuple[dict[str, Any], Skeleton]:
-    """Every detection, measured (cached in detections.npz), and the skeleton; what select read is not read again."""
+def _measured(cfg: Config, rec_path: Path, out: Path) -> tuple[dict[str, Any], Recording]:
+    """Every detection, measured (cached in detections.npz), and the recording; what select read is not read again."""
     rec = pipeline.shared_recording(rec_path, cfg)
     table, _, _ = measured_detections(rec, cfg, None, out, False)
-    return table.arrays(), rec.skeleton()
+    return table.arrays(), rec
 
 
 def _features(cfg: Config, arrays: dict[str, Any], skeleton: Skeleton, truth: dict[str, Any]) -> np.ndarray:
@@ -139,7 +141,8 @@ def _train_one(args: tuple[Config, Path, Path]) -> Optional[tuple[np.ndarray, np
     truth = truth_of(rec_path)
     assert truth is not None
     try:
-        arrays, skeleton = _measured(cfg, rec_path, out)
+        arrays, rec = _measured(cfg, rec_path, out)
+        skeleton = rec.skeleton()
     except FoaError:
         return None
     x = _features(cfg, arrays, skeleton, truth)

@@ -143,10 +143,10 @@ def dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectCo
     i = _stillest(secs, tips, i, near, cfg)
     lo = int(np.searchsorted(secs, secs[i] - cfg.dwell_seed_s))
     hi = int(np.searchsorted(secs, secs[i] + cfg.dwell_seed_s, side="right")) - 1
+    gap = int(cfg.dwell_gap_s / float(np.median(np.diff(secs)))) if len(secs) > 1 else 0  # in samples
     for _ in range(2):  # the dwell's centre, then the dwell around it, twice
         centre = np.median(tips[lo:hi + 1], axis=0)
         e = median_filter(np.linalg.norm(tips - centre, axis=1), cfg.smooth_samples)
-        gap = int(cfg.dwell_gap_s / float(np.median(np.diff(secs)))) if len(secs) > 1 else 0
         lo, hi = near_run(e, i, max(cfg.contact_margin_m - e[i], 0.0), gap)
     if cfg.onset == "margin":
         start, end = float(secs[lo]), float(secs[hi])

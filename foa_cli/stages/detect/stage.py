@@ -8,12 +8,13 @@ from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
+from numpy.typing import NDArray
 
 from foa_cli import __version__, artifacts, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import ArtifactError, DetectionError
 from foa_cli.recording.reader import Recording
-from foa_cli.stages.detect.events import DEFINITION, Candidate, candidates, choose
+from foa_cli.stages.detect.events import DEFINITION, Candidate, GraspRelease, candidates, choose
 from foa_cli.stages.detect.locations import Locations, locations
 from foa_cli.stages.parse.parser import Target
 from foa_cli.stages.select.stage import read_selected
@@ -156,12 +157,7 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
         if artifacts.npz_meta(arrays).get("inputs_sha256") != selected.inputs_sha256:
             raise ArtifactError(f"{folder / artifacts.SELECT_NPZ}: not written with {artifacts.SELECT_JSON} beside it "
                                 "(another run); rerun foa select --force")
-        skeleton = rec.skeleton()
-        tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
-        loc = locations(arrays, arrays["target_mask"], cfg.select.measure.voxel_size_m, cfg.detect)
-        level = rec.levelling  # a round shape stands on the vertical: fitted where up is known (z, or the IMU's gravity)
-        shape = cfg.select.shape if level is not None else None
-        result = choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape, level), cfg.detect)
+        result, loc, tips = grasp_release(rec, arrays, arrays["target_mask"], cfg)
         rows = tuple(CandidateRow.of(rec, c, selected.target_class)
                      for c in sorted(result.candidates, key=lambda c: (c.stamp_ns, c.hand, c.voxel)))
         detected = Detected(key, rec.name, rec.env_frame, selected.target, DEFINITION, cfg.detect.contact,
@@ -171,6 +167,19 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
         pipeline.record(folder, "detect", key, (artifacts.DETECT_JSON,), _DETECT_DEPS, config_sha256=cfg.digest("recording", "detect"))
     require_events(recording, detected, cfg)
     return detected
+
+
+def grasp_release(rec: Recording, arrays: dict[str, Any], mask: NDArray[np.bool_],
+                  cfg: Config) -> tuple[GraspRelease, Locations, dict[str, NDArray[np.float64]]]:
+    """Eq. 1's candidates over the detections ``mask`` of a detections or select table, and the choice among them;
+    with the target's locations and the hand tips. A round shape stands on the vertical, so it is fitted only where
+    up is known (Recording.levelling: the world's z, or the IMU's gravity)."""
+    skeleton = rec.skeleton()
+    tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
+    loc = locations(arrays, mask, cfg.select.measure.voxel_size_m, cfg.detect)
+    level = rec.levelling
+    shape = cfg.select.shape if level is not None else None
+    return choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape, level), cfg.detect), loc, tips
 
 
 def _closest(loc: Locations, tips: dict[str, Any]) -> Optional[float]:

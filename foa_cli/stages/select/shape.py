@@ -93,10 +93,9 @@ def fit_robust(points: Array, cfg: ShapeConfig) -> Optional[tuple[Array, float, 
     judge = points[::max(1, n // _JUDGED)]  # the samples are ranked on an even share of the points
     off = np.abs(np.sqrt(((judge[None, :, :] - centres[tried, None, :]) ** 2).sum(axis=2)) - radii[tried, None])
     k = int(tried[np.argmax((off <= cfg.tolerance_m).sum(axis=1))])
-    best: Optional[NDArray[np.bool_]] = np.abs(np.linalg.norm(points - centres[k], axis=1) - radii[k]) <= cfg.tolerance_m
-    if best is None or best.sum() < max(dim + 1, cfg.min_inliers * n):
+    inliers = np.abs(np.linalg.norm(points - centres[k], axis=1) - radii[k]) <= cfg.tolerance_m
+    if inliers.sum() < max(dim + 1, cfg.min_inliers * n):
         return None
-    inliers = best
     for _ in range(3):  # least squares to the inliers, and the inliers of that, till it settles
         centre, radius, residual = fit_sphere(points[inliers])
         inliers = np.abs(np.linalg.norm(points - centre, axis=1) - radius) <= cfg.tolerance_m
