@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -165,5 +166,5 @@ def test_fuzz_the_parser(parser: LanguageParser, text: str) -> None:
     assert parser.parse_many([text, "Pick up the red cup."])[0].to_dict() == doc
     assert json.loads(json.dumps(doc)) == doc
     if doc["target"] is not None:  # the target is named from the instruction's own words
-        words = set(text.lower().replace(",", " ").replace(".", " ").split())
+        words = set(re.findall(r"\w+", text.lower()))  # its words as a tokenizer splits them: "*S)" holds "s"
         assert all(any(w.startswith(part[:3]) for w in words) for part in doc["target"]["name"].split()), doc
