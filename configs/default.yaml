@@ -25,6 +25,8 @@ recording:
   hands_min_confidence: 0.5    # (float) MediaPipe Hands' palm detection confidence to take a hand (its own default)
   hands_window_px: 5           # (int) a landmark's depth is read in this square around its pixel (a fingertip is 10-20 px wide at 1 m, 720p)
   hands_depth_band_m: 0.02     # (float) of the window's depths, those within this of its nearest tenth are the hand's (a finger is 1-2 cm thick)
+  hands_pose: true             # (bool) with the hands, MediaPipe Pose's body (shoulders, elbows, hips, head): select keeps the forearm's points out of an object's
+  hands_pose_min_visibility: 0.5  # (float) a Pose landmark counts where MediaPipe's visibility is at least this
 
 parse:
   backend: auto            # (str) auto | stanza | spacy; auto takes stanza where its English models are installed

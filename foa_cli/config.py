@@ -55,6 +55,8 @@ class RecordingConfig:
     hands_min_confidence: float
     hands_window_px: int
     hands_depth_band_m: float
+    hands_pose: bool
+    hands_pose_min_visibility: float
 
 
 @dataclass(frozen=True)
@@ -344,6 +346,7 @@ def _check_ranges(cfg: Config) -> None:
                        "detect.window_fraction": cfg.detect.window_fraction, "select.foa.min_score": cfg.select.foa.min_score,
                        "select.foa.weak_score": cfg.select.foa.weak_score, "select.measure.min_score": cfg.select.measure.min_score, "select.foa.weak_radius_extent": cfg.select.foa.weak_radius_extent}
     bounded["recording.hands_min_confidence"] = rec.hands_min_confidence
+    bounded["recording.hands_pose_min_visibility"] = rec.hands_pose_min_visibility
     bounded["select.measure.look.near_score"] = cfg.select.measure.look.near_score
     bounded["select.measure.look.coarse_share"] = cfg.select.measure.look.coarse_share
     for key, number in bounded.items():

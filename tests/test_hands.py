@@ -2,10 +2,22 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from foa_cli.detectors.hands import KINECT_JOINTS, LANDMARKS, Hand, demonstrator_side, kinect_joints, lift
+from foa_cli.detectors.hands import (
+    KINECT_JOINTS,
+    LANDMARKS,
+    Hand,
+    agrees,
+    demonstrator_side,
+    kinect_joints,
+    lift,
+    pose_pixels,
+    upright,
+)
 from tests.conftest import SHARED, needs_shared
 
 VIDEO = SHARED / "fixtures" / "real" / "video" / "can-to-tray.mp4"
@@ -62,3 +74,68 @@ def test_mediapipe_finds_the_demonstrators_right_hand_in_the_real_video() -> Non
     finder.close()
     assert seen >= 140  # of 149 frames
     assert right / seen >= 0.9
+
+
+ASTRONAUT = Path(__file__).parent / "data" / "astronaut.jpg"
+
+
+def _pose(nose: tuple[float, float], left: tuple[float, float], right: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    landmarks = np.full((33, 2), 100.0)
+    landmarks[0], landmarks[11], landmarks[12] = nose, left, right
+    return landmarks, np.ones(33)
+
+
+def test_a_body_with_its_nose_below_its_shoulders_is_made_up() -> None:
+    """With the head out of view Pose makes up a body on the shirt; a nose below the shoulders gives it away."""
+    assert upright(*_pose((300, 100), (350, 200), (250, 200)))
+    assert not upright(*_pose((300, 250), (350, 200), (250, 200)))
+    landmarks, vis = _pose((300, 100), (350, 200), (250, 200))
+    vis[0] = 0.2
+    assert not upright(landmarks, vis) and pose_pixels(landmarks, vis) == {}
+
+
+def test_the_pose_body_is_taken_only_where_its_wrist_is_the_hands() -> None:
+    landmarks, vis = _pose((300, 100), (350, 200), (250, 200))
+    landmarks[16] = (200, 300)  # Pose's right wrist
+    body = pose_pixels(landmarks, vis)
+    assert body[12] == pytest.approx([250, 200]) and body[3] == pytest.approx([300, 200])  # right shoulder; the neck
+    assert body[11] == pytest.approx([250 + 100 / 3, 200])  # the right clavicle, between the shoulder and the neck
+    hand = np.tile([[205.0, 305.0]], (21, 1))
+    hand[LANDMARKS["hand"]] = [205.0, 345.0]  # a hand 80 px long
+    assert agrees(body, [Hand("right", 0.9, hand)])
+    hand += [150.0, 0.0]  # the same hand 150 px to the right: Pose's wrist is not its wrist
+    assert not agrees(body, [Hand("right", 0.9, hand)])
+
+
+def test_pose_finds_a_real_persons_shoulders_on_their_own_sides() -> None:
+    """A real photograph (NASA, public domain, as scikit-image ships it): the person faces the camera, so their right
+    shoulder is on the image's left."""
+    import cv2
+
+    from foa_cli.detectors.hands import MediaPipePose
+
+    finder = MediaPipePose()
+    landmarks, vis = finder.find(np.ascontiguousarray(cv2.imread(str(ASTRONAUT))[..., ::-1]))
+    finder.close()
+    assert upright(landmarks, vis)
+    body = pose_pixels(landmarks, vis)
+    assert body[12][0] < body[3][0] < body[5][0]  # right shoulder, neck, left shoulder, from the image's left
+    assert body[27][1] < body[3][1]  # the nose above the neck
+
+
+@needs_shared
+def test_no_body_is_taken_where_the_head_is_out_of_view() -> None:
+    """The real video frames the torso and the table: Pose's bodies there are made up, and none is taken, while the
+    hands still are."""
+    import av
+
+    from foa_cli.config import load_config
+    from foa_cli.detectors.hands import BodyFinder
+
+    finder = BodyFinder(load_config().recording)
+    tips = 0
+    with av.open(str(VIDEO)) as video:
+        for frame in video.decode(video=0):
+            tips += KINECT_JOINTS["right"]["handtip"] in finder.pixels(frame.to_ndarray(format="rgb24"))
+    finder.close()
+    assert finder.pose_taken == 0 and tips >= 130

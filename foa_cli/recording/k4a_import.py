@@ -103,7 +103,7 @@ def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "n
                 else:
                     registered = _frame(put, item, info.colour, info.depth, info.colour_format)
                     if finder is not None:
-                        _hands(put, finder, item, registered, colour_of, info.colour, counts, settings)
+                        _hands(put, finder, item, registered, colour_of, info.colour, counts)
             if first is None:
                 raise RecordingError(f"{src}: no colour, depth or IMU sample in the file; record some frames")
             colour_n = counts.get("/rgb/camera_info", 0)
@@ -143,16 +143,14 @@ def _frame(put: Any, item: Capture, colour: CameraCalibration, depth: Optional[C
 
 
 def _hand_finder(cfg: RecordingConfig) -> Any:
-    from foa_cli.detectors.hands import MediaPipeHands
+    from foa_cli.detectors.hands import BodyFinder
 
-    return MediaPipeHands(min_confidence=cfg.hands_min_confidence)
+    return BodyFinder(cfg)
 
 
 def _hands(put: Any, finder: Any, item: Capture, registered: Optional[np.ndarray], colour_of: dict[int, np.ndarray],
-           cam: CameraCalibration, counts: dict[str, int], cfg: RecordingConfig) -> None:
+           cam: CameraCalibration, counts: dict[str, int]) -> None:
     """/body_tracking_data for a capture once both its colour image and its registered depth are read."""
-    from foa_cli.detectors.hands import kinect_joints
-
     if item.track == "COLOR":
         img = item.data if isinstance(item.data, np.ndarray) else cv2.imdecode(np.frombuffer(item.data, np.uint8), cv2.IMREAD_COLOR)
         if img is not None:
@@ -168,11 +166,9 @@ def _hands(put: Any, finder: Any, item: Capture, registered: Optional[np.ndarray
     for old in [s for s in colour_of if s < stamp]:
         del colour_of[old]
     depth_m = registered.astype(np.float32) / 1000.0
-    markers = []
-    for hand in finder.find(rgb):
-        for joint, p in sorted(kinect_joints(hand, depth_m, cam.k, cam.d, cfg.hands_window_px, cfg.hands_depth_band_m).items()):
-            markers.append(joint_marker(stamp, 100 + joint, p, "rgb_camera_link"))
-    if markers:
+    joints = finder.joints(rgb, depth_m, cam.k, cam.d)
+    if finder.found_hand(joints):
+        markers = [joint_marker(stamp, 100 + j, p, "rgb_camera_link") for j, p in sorted(joints.items())]
         put("/body_tracking_data", "visualization_msgs/MarkerArray", {"markers": markers}, stamp)
     else:
         counts["hands: none found"] = counts.get("hands: none found", 0) + 1
