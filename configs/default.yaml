@@ -27,6 +27,7 @@ recording:
   hands_depth_band_m: 0.02     # (float) of the window's depths, those within this of its nearest tenth are the hand's (a finger is 1-2 cm thick)
   hands_pose: true             # (bool) with the hands, MediaPipe Pose's body (shoulders, elbows, hips, head): select keeps the forearm's points out of an object's
   hands_pose_min_visibility: 0.5  # (float) a Pose landmark counts where MediaPipe's visibility is at least this
+  plane_hand_length_m: 0.09    # (float) without depth (a plain video), lengths are in units of the hand's apparent size: its wrist-to-middle-knuckle length (median, px) stands for this many metres (an adult's is 8.5-10 cm)
 
 parse:
   backend: auto            # (str) auto | stanza | spacy; auto takes stanza where its English models are installed
@@ -150,11 +151,16 @@ select:
     synonyms: {mug: cup, coffee mug: cup, tea cup: cup, teacup: cup, glass: cup, coffee cup: cup, paper cup: cup,
                fridge: refrigerator, water bottle: bottle, wine bottle: bottle, spray bottle: bottle,
                mustard bottle: bottle, television: tv, phone: cell phone, remote control: remote, sofa: couch,
-               table: dining table, plant: potted plant, microwave oven: microwave, doughnut: donut}
+               table: dining table, plant: potted plant, microwave oven: microwave, doughnut: donut,
+               can: bottle, tin: bottle, soda can: bottle, tin can: bottle}  # COCO has no can: the SSD calls one a bottle, or a cup (below)
     # Classes a detector mistakes the target's class for (COCO SSD calls the photographed apple a sports ball, a kite or a mouse):
     # their detections count as the target only by the hysteresis above, never on their own.
     confusions: {apple: [sports ball, kite, orange, donut, mouse], orange: [sports ball, apple], cup: [vase, wine glass],
-                 bottle: [vase]}
+                 bottle: [vase], can: [vase], tin: [vase]}  # (keyed by a class, or by the target's own name)
+    # An object the detector has no class for, named by a synonym: more classes that stand for it as that one does
+    # (confident detections of them are the target's own). COCO's SSD calls a can a bottle at 0.2-0.4 before it is
+    # moved and a cup at 0.4-0.55 after (the real video). A real cup in view is then taken for the can too.
+    stand_ins: {can: [cup], tin: [cup], soda can: [cup], tin can: [cup]}
 
   # The target's round shape (select.json's centres, detect's contact): a vertical cylinder (a circle fitted to the
   # depth points in a slice at the hand's height, or the object's middle) or a sphere, fitted by RANSAC, the one

@@ -57,6 +57,7 @@ class RecordingConfig:
     hands_depth_band_m: float
     hands_pose: bool
     hands_pose_min_visibility: float
+    plane_hand_length_m: float
 
 
 @dataclass(frozen=True)
@@ -131,6 +132,7 @@ class FoaConfig:
     weak_gap_s: float
     synonyms: dict[str, str]
     confusions: dict[str, tuple[str, ...]]
+    stand_ins: dict[str, tuple[str, ...]]
 
 
 @dataclass(frozen=True)
@@ -331,6 +333,7 @@ def _check_ranges(cfg: Config) -> None:
                 "encode.waypoint_spacing_m": cfg.encode.waypoint_spacing_m, "select.measure.depth_band_m": cfg.select.measure.depth_band_m,
                 "select.foa.weak_radius_m": cfg.select.foa.weak_radius_m, "select.foa.weak_gap_s": cfg.select.foa.weak_gap_s}
     positive["recording.hands_depth_band_m"] = rec.hands_depth_band_m
+    positive["recording.plane_hand_length_m"] = rec.plane_hand_length_m
     for key in ("slice_half_m", "min_points", "max_radius_m", "max_ratio", "tolerance_m", "iterations", "min_inliers"):
         positive[f"select.shape.{key}"] = getattr(cfg.select.shape, key)
     positive["recording.hands_window_px"] = rec.hands_window_px

@@ -170,16 +170,22 @@ def _synth_one(job: tuple[str, str, int, Path, Any]) -> None:
 
 @app.command("import")
 def import_cmd(
-    recording: Path = typer.Argument(..., help="An Azure Kinect recording (.mkv), as k4arecorder writes it."),
+    recording: Path = typer.Argument(..., help="An Azure Kinect recording (.mkv, as k4arecorder writes it) or a plain video."),
     output: Path = typer.Option(..., "-o", "--out", help="The MCAP file to write."),
     text: Optional[str] = typer.Option(None, "--text", help="The instruction, written as the transcript."),
     hands: str = typer.Option("mediapipe", "--hands", help="mediapipe: the hands from the colour images, as the skeleton; none."),
 ) -> None:
-    """An Azure Kinect Matroska recording as the MCAP foa reads: colour, depth (raw and registered to colour), IMU, TF."""
-    from foa_cli.recording.k4a_import import import_k4a
+    """A recording foa does not read directly as the MCAP it reads: an Azure Kinect Matroska recording (colour, depth
+    raw and registered to colour, IMU, TF), or a plain video (colour and the hands in the image plane)."""
+    from foa_cli.recording.video_import import import_video, is_k4a
 
     if output.suffix != ".mcap":
         raise UsageError(f"{output}: foa import writes an MCAP file; give -o NAME.mcap")
-    counts = import_k4a(recording, output, text, hands, cfg().recording)
+    if is_k4a(recording):
+        from foa_cli.recording.k4a_import import import_k4a
+
+        counts = import_k4a(recording, output, text, hands, cfg().recording)
+    else:
+        counts = import_video(recording, output, text, hands, cfg().recording)
     out.print(f"wrote {output}: " + ", ".join(f"{topic} x{n}" for topic, n in sorted(counts.items())), highlight=False)
 

@@ -24,7 +24,7 @@ from foa_cli.recording import decode
 from foa_cli.recording.records import RawMessage
 from foa_cli.recording.skeleton import Bodies
 from foa_cli.recording.tf import TfBuffer
-from foa_cli.recording.types import Detection, Frame
+from foa_cli.recording.types import IMAGE_PLANE, Detection, Frame
 
 if TYPE_CHECKING:
     from foa_cli.recording.reader import Recording
@@ -175,6 +175,8 @@ def pair(rec: Recording, item: tuple[int, int, Any], depths: deque[tuple[int, An
         return None
     depth = None
     near = [(abs(s - stamp), i) for i, (s, _) in enumerate(depths) if abs(s - stamp) <= tol]
+    if rec.image_plane:  # every pixel at the plane's unit depth (Recording.camera)
+        return Frame(stamp, colour, _unit_depth(colour.shape[:2]), IMAGE_PLANE)
     if near:
         _, i = min(near)
         try:
@@ -187,3 +189,15 @@ def pair(rec: Recording, item: tuple[int, int, Any], depths: deque[tuple[int, An
     else:
         rec.dropped["colour frame without depth within tolerance"] += 1
     return Frame(stamp, colour, depth, str(msg.header.frame_id).lstrip("/"))
+
+
+_UNIT: dict[tuple[int, int], Any] = {}
+
+
+def _unit_depth(shape: tuple[int, int]) -> Any:
+    """A read-only image of ones (one per size, shared by every frame)."""
+    if shape not in _UNIT:
+        ones = np.ones(shape, np.float32)
+        ones.flags.writeable = False
+        _UNIT[shape] = ones
+    return _UNIT[shape]

@@ -28,7 +28,7 @@ from foa_cli.recording.roles import COMPRESSED, Role, normalise_type, require, r
 from foa_cli.recording.ros2 import Ros2Decoder
 from foa_cli.recording.skeleton import Bodies
 from foa_cli.recording.tf import TfBuffer
-from foa_cli.recording.types import CameraModel, Detection, Frame, Skeleton
+from foa_cli.recording.types import IMAGE_PLANE, CameraModel, Detection, Frame, Skeleton
 
 
 class Recording:
@@ -161,8 +161,14 @@ class Recording:
             if msg is not None:
                 yield raw, msg
 
-    def marker_joints(self, raws: Iterable[RawMessage]) -> Iterator[list[fastcdr.Joint]]:
-        """Each MarkerArray's joints: the fast decoder where the schema allows, else the generic one."""
+    def marker_joints(self, raws: Iterable[RawMessage], as_recorded: bool = False) -> Iterator[list[fastcdr.Joint]]:
+        """Each MarkerArray's joints: the fast decoder where the schema allows, else the generic one. In the image
+        plane (unless ``as_recorded``) a joint's pixel (u, v) is the plane's point (u, v, 1) * plane_scale."""
+        if self.image_plane and not as_recorded:
+            s = self.plane_scale
+            for joints in self.marker_joints(raws, as_recorded=True):
+                yield [(b, j, IMAGE_PLANE, t, x * s, y * s, 1.0) for b, j, _, t, x, y, _ in joints]
+            return
         layouts = self._layouts
         for raw in raws:
             topic = raw.topic
@@ -208,8 +214,37 @@ class Recording:
         return buf
 
     @cached_property
+    def image_plane(self) -> bool:
+        """Whether the recording has no depth (a plain video): its positions are then in the image plane (README:
+        the image-plane mode), the colour image's pixels scaled by :attr:`plane_scale`, z = that scale."""
+        return not self.has("depth")
+
+    @cached_property
+    def plane_scale(self) -> float:
+        """Metres per pixel in the image plane: ``recording.plane_hand_length_m`` over the hand's median apparent
+        length (wrist to middle knuckle, px), so that every length is in units of the hand's own size."""
+        topic = self.roles["skeleton"].topic
+        lengths = []
+        if topic:
+            wrists = {"left": 7, "right": 14}
+            for f in self.files:
+                for joints in self.marker_joints(mcapio.iter_messages(f, {topic}, self.salvage), as_recorded=True):
+                    at = {j: (x, y) for _, j, _, _, x, y, _ in joints}
+                    for w in wrists.values():
+                        if w in at and w + 1 in at:
+                            lengths.append(float(np.hypot(at[w][0] - at[w + 1][0], at[w][1] - at[w + 1][1])))
+        lengths = [n for n in lengths if n > 1.0]
+        if not lengths:
+            raise RecordingError(f"{self.path}: no depth, and no hand (wrist and knuckle) in its skeleton to give the "
+                                 "image plane a scale; import the video with --hands mediapipe, or record depth")
+        return float(self.cfg.plane_hand_length_m / np.median(lengths))
+
+    @cached_property
     def camera(self) -> CameraModel:
-        """Intrinsics of the colour camera: the first usable CameraInfo."""
+        """Intrinsics of the colour camera: the first usable CameraInfo. In the image plane, a camera that maps a
+        pixel (u, v) to the plane's point (u, v) * plane_scale at unit depth (its K: 1 / plane_scale, no centre)."""
+        if self.image_plane:
+            return self._plane_camera()
         topic = self.topic("camera_info")
         seen = 0
         for _, msg in self.messages({topic}, direct=True):
@@ -223,6 +258,26 @@ class Recording:
                 f"{seen} messages); record the camera's calibration"
             )
         raise RecordingError(f"{self.path}: {topic} has no message that can be decoded")
+
+    def _plane_camera(self) -> CameraModel:
+        size = None
+        if self.has("camera_info"):
+            for _, msg in self.messages({self.topic("camera_info")}, direct=True):
+                size = (int(msg.width), int(msg.height))
+                break
+        if not size or min(size) <= 0:
+            for raw in (m for f in self.files for m in mcapio.iter_messages(f, {self.topic("colour")}, self.salvage)):
+                msg = self.decoder.decode(raw)
+                if msg is None:
+                    continue
+                img = decode.compressed_image(msg) if self.colour_compressed() else decode.colour_image(msg)
+                size = (img.shape[1], img.shape[0])
+                break
+        if not size:
+            raise RecordingError(f"{self.path}: no colour image can be decoded; record the camera")
+        f = 1.0 / self.plane_scale
+        return CameraModel(size[0], size[1], np.array([[f, 0.0, 0.0], [0.0, f, 0.0], [0.0, 0.0, 1.0]]), np.zeros(0), "",
+                           IMAGE_PLANE)
 
     @cached_property
     def env_frame(self) -> str:
@@ -262,6 +317,8 @@ class Recording:
         return rotation_to_z(up / np.linalg.norm(up))
 
     def env_frame_in(self, tf: TfBuffer) -> str:
+        if self.image_plane:
+            return IMAGE_PLANE
         cam = self.camera.frame_id
         return self.cfg.env_frame if tf.can_transform(self.cfg.env_frame, cam) else cam
 

@@ -22,6 +22,9 @@ JOINT_NAMES = (
 )
 NUM_JOINTS = len(JOINT_NAMES)
 
+# The frame of a recording without depth (a plain video): positions are pixels of the colour image.
+IMAGE_PLANE = "image_plane"
+
 
 @dataclass(frozen=True)
 class CameraModel:

@@ -149,7 +149,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
             if box.score < floor:
                 continue
             points_too = classes is None or box.class_id in classes
-            if points_too and body is None and len(poses):
+            if points_too and body is None and len(poses) and not rec.image_plane:  # (in the plane a hand covers what it holds)
                 body = np.concatenate([body_points(p) for p in poses])
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
                         float(cam.k[0, 0]), cfg.select.measure, body, points_too)
@@ -170,6 +170,8 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
         if scheduled:
             near = near_box(hands, last_boxes, (cam.width, cam.height), cfg.select.measure.look, classes)
             coarse = worth_a_look(frame.stamp_ns, last_ns, near, last_near, cfg.select.measure.look)
+            if coarse is None and rec.image_plane:  # every frame, with the native pass at least: in the image
+                coarse = False  # plane the boxes are all there is to go on (the paper's 2D run looked at every frame)
             last_near = (frame.stamp_ns, near) if near is not None else last_near
         if coarse is None:
             skipped = (frame, env_T_cam, poses, hands)

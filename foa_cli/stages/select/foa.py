@@ -33,8 +33,19 @@ def match_class(target: Target, classes: list[str], synonyms: dict[str, str]) ->
 def target_classes(target: Target, cfg: SelectConfig) -> frozenset[str]:
     """Every class the target may turn out to be, and those the detector mistakes them for: the detections
     whose 3D the target-name FoA can use."""
-    names = set(class_candidates(target, cfg.foa.synonyms))
-    return frozenset(names | {c for klass in names for c in cfg.foa.confusions.get(klass, ())})
+    names = set(class_candidates(target, cfg.foa.synonyms)) | set(stand_ins(target, cfg))
+    return frozenset(names | {c for klass in names | {target.name} for c in cfg.foa.confusions.get(klass, ())})
+
+
+def stand_ins(target: Target, cfg: SelectConfig) -> list[str]:
+    """More classes that are the target as its class is (``select.foa.stand_ins`` of its name or head noun)."""
+    return list(cfg.foa.stand_ins.get(target.name) or cfg.foa.stand_ins.get(target.name.split()[-1]) or ())
+
+
+def confused_with(target: Target, target_class: str, cfg: SelectConfig) -> list[str]:
+    """The classes the detector mistakes the target for: its class's confusions, and its own name's (an object
+    the detector has no class for, as COCO has no can, is named by a synonym and confused with more)."""
+    return sorted(set(cfg.foa.confusions.get(target_class, ())) | set(cfg.foa.confusions.get(target.name, ())))
 
 
 def color_mask(colors: NDArray[np.str_], wanted: Union[str, list[str], tuple[str, ...], None]) -> NDArray[np.bool_]:
@@ -111,8 +122,8 @@ def select_target(table: DetectionLike, target: Target, target_class: str, cfg: 
     """
     has_3d = np.all(np.isfinite(table.xyz), axis=1)
     confident = table.score >= cfg.foa.min_score
-    names = table.class_id == target_class
-    confused = np.isin(table.class_id, list(cfg.foa.confusions.get(target_class, ())))
+    names = np.isin(table.class_id, [target_class, *stand_ins(target, cfg)])
+    confused = np.isin(table.class_id, confused_with(target, target_class, cfg))
     colours = color_mask(table.color, target.attributes.get("color"))
     candidate = colours & has_3d & (table.score >= cfg.foa.weak_score)
     weak = candidate & ((names & ~confident) | confused)
