@@ -143,8 +143,11 @@ def run_cmd(
     parser: Optional[ParserName] = typer.Option(None, "--parser", help="auto (default: parse.backend), stanza or spacy."),
     force: bool = FORCE_OPT,
 ) -> None:
-    """parse -> select -> detect -> encode into OUT/NAME/, skipping stages whose inputs did not change."""
+    """parse -> select -> detect -> encode into OUT/NAME/, skipping stages whose inputs did not change. A video or an
+    Azure Kinect .mkv is imported first, into OUT/imported/NAME.mcap (as foa import would)."""
     resolved = cfg()
+    if recording.is_file() and recording.suffix.lower() in VIDEO_SUFFIXES:
+        recording = _imported(recording, output, text, force)
     _, parsed, fresh = parse_stage.parse_recording(lambda: language_parser(parser), _backend_name(parser), resolved,
                                               recording, output, text, force)
     progress, update = _frames_progress(recording)
@@ -159,6 +162,22 @@ def run_cmd(
     out.print(_events_line(det), highlight=False)
     out.print(f"wrote {output / model.recording / 'task_model.yaml'}: {', '.join(t.type for t in model.tasks)}",
               highlight=False)
+
+
+VIDEO_SUFFIXES = (".mp4", ".mov", ".m4v", ".avi", ".mkv", ".webm", ".mpg", ".mpeg")
+
+
+def _imported(src: Path, output: Path, text: Optional[str], force: bool) -> Path:
+    """OUT/imported/NAME.mcap from a video or an Azure Kinect recording; kept while it is newer than its source."""
+    from foa_cli.recording.k4a_import import import_k4a
+    from foa_cli.recording.video_import import import_video, is_k4a
+
+    dst = output / "imported" / f"{src.stem}.mcap"
+    if force or not dst.exists() or dst.stat().st_mtime < src.stat().st_mtime:
+        importer = import_k4a if is_k4a(src) else import_video
+        importer(src, dst, text, cfg().recording.hands if cfg().recording.hands != "auto" else "mediapipe", cfg().recording)
+        out.print(f"import: {src} -> {dst}", highlight=False)
+    return dst
 
 
 class ExecutorName(str, Enum):

@@ -17,7 +17,7 @@ import numpy as np
 from foa_cli.errors import RecordingError
 from foa_cli.geometry import Array, apply
 from foa_cli.recording.tf import TfBuffer
-from foa_cli.recording.types import NUM_JOINTS, Skeleton
+from foa_cli.recording.types import NUM_JOINTS, WRISTS, Skeleton
 
 if TYPE_CHECKING:
     from foa_cli.recording.reader import Recording
@@ -85,7 +85,9 @@ class Bodies:
                                      f"{', '.join(map(str, sorted(self.rows)))}); set recording.body_id to one of them")
             body = body_id
         else:
-            body = min(self.rows, key=lambda b: (self._median_range(b), b))
+            # In the image plane there is no range: the nearest body is the one whose hands look largest.
+            nearness = self._hand_size_rank if rec.image_plane else self._median_range
+            body = min(self.rows, key=lambda b: (nearness(b), b))
         cache: dict[Any, Any] = {}
         stamps = self.stamps[body]
         joints = np.stack([self.env_row(rec, tf, body, s, cache) for s in stamps])
@@ -95,3 +97,9 @@ class Bodies:
         xyz = np.concatenate([r for _, r in self.rows[body].values()])
         xyz = xyz[np.all(np.isfinite(xyz), axis=1)]
         return float(np.median(np.sqrt((xyz * xyz).sum(axis=1)))) if len(xyz) else np.inf
+
+    def _hand_size_rank(self, body: int) -> float:
+        """Minus the body's median apparent hand length (wrist to hand joint, either side): least for the largest."""
+        sizes = [float(np.linalg.norm(r[w] - r[w + 1])) for _, r in self.rows[body].values() for w in WRISTS]
+        sizes = [x for x in sizes if np.isfinite(x)]
+        return -float(np.median(sizes)) if sizes else np.inf

@@ -22,6 +22,8 @@ JOINT_NAMES = (
 )
 NUM_JOINTS = len(JOINT_NAMES)
 
+WRISTS = (7, 14)  # WRIST_LEFT, WRIST_RIGHT; each side's HAND joint is the next
+
 # The frame of a recording without depth (a plain video): positions are pixels of the colour image.
 IMAGE_PLANE = "image_plane"
 

@@ -23,7 +23,7 @@ import numpy as np
 from foa_cli.config import RecordingConfig, load_config
 from foa_cli.errors import ArtifactError, RecordingError
 from foa_cli.recording.types import IMAGE_PLANE
-from foa_cli.recording.writer import RecordingWriter, header, joint_marker
+from foa_cli.recording.writer import RecordingWriter, header, joint_marker, uncalibrated_camera_info
 
 K4A_TRACKS = ("COLOR", "DEPTH", "IR", "IMU")
 
@@ -118,7 +118,7 @@ def _frames(container: Any, put: Any, finder: Any, text: Optional[str]) -> None:
             rgb = frame.to_ndarray(format="rgb24")
             if stamp == 0:
                 h, w = rgb.shape[:2]
-                put("/rgb/camera_info", "sensor_msgs/CameraInfo", _uncalibrated(w, h, stamp), stamp)
+                put("/rgb/camera_info", "sensor_msgs/CameraInfo", uncalibrated_camera_info(w, h, stamp), stamp)
                 if text:
                     put("/transcript", "std_msgs/String", {"data": text}, stamp)
             data = raw if raw else cv2.imencode(".jpg", np.ascontiguousarray(rgb[..., ::-1]), [cv2.IMWRITE_JPEG_QUALITY, 92])[1].tobytes()
@@ -130,11 +130,3 @@ def _frames(container: Any, put: Any, finder: Any, text: Optional[str]) -> None:
                     markers = [joint_marker(stamp, 100 + j, (float(p[0]), float(p[1]), 0.0), IMAGE_PLANE)
                                for j, p in sorted(joints.items())]
                     put("/body_tracking_data", "visualization_msgs/MarkerArray", {"markers": markers}, stamp)
-
-
-def _uncalibrated(width: int, height: int, stamp: int) -> dict[str, Any]:
-    """CameraInfo of an uncalibrated camera (K all zero, as ROS's camera_info_manager publishes one): its size only."""
-    zeros9 = [0.0] * 9
-    return {"header": header(stamp, IMAGE_PLANE), "height": height, "width": width, "distortion_model": "",
-            "d": [], "k": zeros9, "r": zeros9, "p": [0.0] * 12, "binning_x": 0, "binning_y": 0,
-            "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}

@@ -39,6 +39,15 @@ def camera_info(width: int, height: int, k: Any, d: Any, stamp_ns: int, frame_id
             "binning_x": 0, "binning_y": 0, "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
 
 
+def uncalibrated_camera_info(width: int, height: int, stamp_ns: int) -> dict[str, Any]:
+    """CameraInfo of an uncalibrated camera (K all zero, as ROS's camera_info_manager publishes one): its size only,
+    in the frame of a recording without depth (a plain video), image_plane."""
+    zeros9 = [0.0] * 9
+    return {"header": header(stamp_ns, "image_plane"), "height": height, "width": width, "distortion_model": "",
+            "d": [], "k": zeros9, "r": zeros9, "p": [0.0] * 12, "binning_x": 0, "binning_y": 0,
+            "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
+
+
 def image(stamp_ns: int, frame_id: str, img: Any, encoding: str) -> dict[str, Any]:
     """A sensor_msgs/Image dict of ``img`` (H x W or H x W x C), its rows as they lie in memory."""
     img = np.ascontiguousarray(img)

@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 
 from foa_cli.geometry import Array, apply, invert, make_transform, matrix_to_quat, rotation_about
+from foa_cli.recording.types import IMAGE_PLANE
 from foa_cli.recording.writer import (
     BASE_R_OPTICAL,
     RecordingWriter,
@@ -28,6 +29,7 @@ from foa_cli.recording.writer import (
     image,
     joint_marker,
     transform_stamped,
+    uncalibrated_camera_info,
 )
 from foa_cli.synth import demo as demo_mod
 from foa_cli.synth import fronts, tracker
@@ -51,6 +53,7 @@ class SynthOptions:
     transcript: bool = True
     photos: bool = False  # cups, apples and oranges from real photographs, camera nearer the table
     duration: float = 0.0  # seconds; a longer recording goes on with idle gestures after the task
+    no_depth: bool = False  # a plain video's layout: no depth, no TF, the joints in pixels (frame image_plane)
 
 
 # The head camera's views: position, pitch down and yaw (degrees).
@@ -179,11 +182,17 @@ def _camera_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], se
         if opts.photos:
             paste_photos(colour, cam, buf, d, t)
         log = stamp + int(rng.uniform(25e6, 45e6))
-        yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(opts.width, opts.height, r["k"], r["d"], stamp,
-                                                                             "rgb_camera_link")
-        yield log, *_colour_msg(colour, stamp, opts)
-        yield (log + 2_000_000, "/depth_to_rgb/image_raw", "sensor_msgs/Image",
-               image(stamp + 1_000, "rgb_camera_link", depth, "16UC1"))
+        if opts.no_depth:  # as foa import writes a video
+            yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", uncalibrated_camera_info(opts.width, opts.height, stamp)
+            topic, msg_type, msg = _colour_msg(colour, stamp, opts)
+            msg["header"]["frame_id"] = IMAGE_PLANE
+            yield log, topic, msg_type, msg
+        else:
+            yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(opts.width, opts.height, r["k"], r["d"],
+                                                                                 stamp, "rgb_camera_link")
+            yield log, *_colour_msg(colour, stamp, opts)
+            yield (log + 2_000_000, "/depth_to_rgb/image_raw", "sensor_msgs/Image",
+                   image(stamp + 1_000, "rgb_camera_link", depth, "16UC1"))
         if opts.detections:
             yield log + 60_000_000, "/detections", "vision_msgs/Detection2DArray", _detections(d, buf, rng, stamp)
 
@@ -286,12 +295,20 @@ def _skeleton_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], 
                 seen[:, j] += error
         observed.append((body_id, seen))
     dropped = rng.random(len(times)) < noise.dropped_share
+    rgb_T_world = invert(r["world_T_base"] @ r["base_T_rgb"])
     for i, t in enumerate(times):
         if dropped[i]:
             continue
         stamp = BASE_NS + int(round(t * 1e9))
         markers = []
         for body_id, seen in observed:
+            if opts.no_depth:  # the joints' pixels in the colour camera: the hand looks smaller as it goes farther
+                cam = apply(rgb_T_world, seen[i])
+                uv = cv2.projectPoints(cam, np.zeros(3), np.zeros(3), r["k"], r["d"])[0][:, 0, :]
+                for j, (p, (u, v)) in enumerate(zip(cam, uv)):
+                    if p[2] > 0.05:
+                        markers.append(joint_marker(stamp, body_id * 100 + j, (float(u), float(v), 0.0), IMAGE_PLANE))
+                continue
             local = apply(depth_T_world, seen[i])
             for j, p in enumerate(local):
                 markers.append(joint_marker(stamp, body_id * 100 + j, p, "depth_camera_link"))
@@ -339,6 +356,8 @@ def truth(d: demo_mod.Demo, name: str, seed: int, opts: SynthOptions) -> dict[st
         out["target"] = {"class_id": d.target.class_id, "color": d.target.colour,
                          "grasp_position": [round(float(v), 6) for v in d.target.centre],
                          "release_position": [round(float(v), 6) for v in d.carry.points[-1]]}
+        if opts.no_depth:  # (foa's positions are the image's pixels then, not the world's metres)
+            del out["target"]["release_position"]
     if d.appliance is not None:
         a = d.appliance
         out["target"] = {"class_id": a.class_id, "color": None, "position": [round(float(v), 6) for v in a.centre]}
@@ -362,7 +381,9 @@ def synthesize(scenario: str, condition: str, seed: int, out: Path, opts: SynthO
     """Write one recording to ``out`` (atomically) and its truth beside it; returns the truth."""
     d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration, opts.skeleton_hz)
     r = rig(opts.width, opts.height, view_of(scenario, opts.photos))
-    streams = [_camera_stream(d, opts, r, seed), _skeleton_stream(d, opts, r, seed), _tf_stream(d, r)]
+    streams = [_camera_stream(d, opts, r, seed), _skeleton_stream(d, opts, r, seed)]
+    if not opts.no_depth:
+        streams.append(_tf_stream(d, r))
     if opts.transcript:
         streams.append(_transcript_stream(d))
     tmp = out.with_name(out.name + ".part")

@@ -7,6 +7,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
+import numpy as np
+
 from foa_cli import __version__
 from foa_cli.config import EncodeConfig
 from foa_cli.geometry import Array
@@ -77,16 +79,23 @@ class TaskModel:
     frame: str
     tasks: tuple[Task, ...]
     foa_version: str = __version__
+    units: str = "m"  # px in the image plane (a recording without depth): x, y the colour image's pixels, z 0
 
     def to_doc(self, schema: str) -> dict[str, Any]:
-        return {"schema": schema, "foa_version": self.foa_version, "inputs_sha256": self.inputs_sha256,
-                "recording": self.recording, "instruction": self.instruction, "frame": self.frame,
-                "tasks": [t.to_doc() for t in self.tasks]}
+        doc = {"schema": schema, "foa_version": self.foa_version, "inputs_sha256": self.inputs_sha256,
+               "recording": self.recording, "instruction": self.instruction, "frame": self.frame}
+        if self.units != "m":
+            doc.update(units=self.units, note=IMAGE_PLANE_NOTE)
+        return {**doc, "tasks": [t.to_doc() for t in self.tasks]}
 
     @classmethod
     def from_doc(cls, d: dict[str, Any]) -> TaskModel:
         return cls(str(d["inputs_sha256"]), str(d["recording"]), str(d["instruction"]), str(d["frame"]),
-                   tuple(Task.from_doc(t) for t in d["tasks"]), str(d.get("foa_version", "")))
+                   tuple(Task.from_doc(t) for t in d["tasks"]), str(d.get("foa_version", "")), str(d.get("units", "m")))
+
+
+IMAGE_PLANE_NOTE = ("image plane: positions and waypoints are pixels of the colour image (z 0), with no depth; a robot "
+                    "needs them lifted to 3D (a depth camera, or a known table plane and the camera's calibration)")
 
 
 def task_group(candidates: Sequence[TaskCandidate]) -> list[Task]:
@@ -102,13 +111,24 @@ def task_group(candidates: Sequence[TaskCandidate]) -> list[Task]:
 
 
 def encode(parsed: ParseResult, detected: Detected, grasp: Event, release: Event, hand_path: Array, cfg: EncodeConfig,
-           inputs_sha256: str) -> TaskModel:
+           inputs_sha256: str, plane_scale: Optional[float] = None) -> TaskModel:
     """The task model: the parse's task candidates grouped into tasks; the first task on the target is filled with the
-    grasp-release FoA and the hand's path between grasp and release (env frame, m)."""
+    grasp-release FoA and the hand's path between grasp and release (env frame, m). With ``plane_scale`` (an
+    image-plane recording's metres per pixel) every position, the path and the waypoint spacing are in pixels."""
+    spacing, units = cfg.waypoint_spacing_m, "m"
+    if plane_scale is not None:
+        grasp, release = _pixels(grasp, plane_scale), _pixels(release, plane_scale)
+        hand_path = np.column_stack([hand_path[:, :2] / plane_scale, np.zeros(len(hand_path))])
+        spacing, units = spacing / plane_scale, "px"
     tasks: list[Task] = []
     for task in task_group(parsed.tasks):
         if task.object is not None and task.object.name == detected.target.name and not any(t.grasp for t in tasks):
             task = dataclasses.replace(task, hand=grasp.hand, grasp=Where.of(grasp), release=Where.of(release),
-                                       parameters=position_parameters(task.type, hand_path, cfg.waypoint_spacing_m))
+                                       parameters=position_parameters(task.type, hand_path, spacing))
         tasks.append(task)
-    return TaskModel(inputs_sha256, detected.recording, parsed.text, detected.frame, tuple(tasks))
+    return TaskModel(inputs_sha256, detected.recording, parsed.text, detected.frame, tuple(tasks), units=units)
+
+
+def _pixels(event: Event, scale: float) -> Event:
+    x, y, _ = event.position
+    return dataclasses.replace(event, position=(round(x / scale, 1), round(y / scale, 1), 0.0))

@@ -32,7 +32,8 @@ def encode_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
     skeleton = rec.skeleton()
     joint = cfg.recording.handtip_left if grasp.hand == "left" else cfg.recording.handtip_right
     span = (skeleton.stamps_ns >= grasp.stamp_ns) & (skeleton.stamps_ns <= release.stamp_ns)
-    model = encode(parsed.result, detected, grasp, release, skeleton.joint(joint)[span], cfg.encode, key)
+    model = encode(parsed.result, detected, grasp, release, skeleton.joint(joint)[span], cfg.encode, key,
+                   rec.plane_scale if rec.image_plane else None)
     doc = model.to_doc(artifacts.TASK_MODEL_SCHEMA)
     artifacts.write_atomic(path, yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=120).encode())
     pipeline.record(folder, "encode", key, (artifacts.TASK_MODEL_YAML,), _ENCODE_DEPS, config_sha256=cfg.digest("recording", "encode"))

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 67e8e657f4b07b6c
+inputs_sha256: 311fc4915d1d8f28
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 165ba400010143d3
+inputs_sha256: 885f536c0e81bdd9
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
