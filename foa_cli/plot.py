@@ -63,7 +63,7 @@ def timing_figure(rec: Recording, cfg: Config, sel: dict[str, Any], det: dict[st
         if event is None:
             continue
         joint = cfg.recording.handtip_left if event["hand"] == "left" else cfg.recording.handtip_right
-        dist = np.linalg.norm(skeleton.joint(joint) - np.array(event["position"]), axis=1)
+        dist = np.linalg.norm(skeleton.joint(joint) - rec.env_position(event["position"]), axis=1)
         axes[0, col].plot(rec.t(skeleton.stamps_ns), dist, lw=1)
         target = sel["target_mask"]
         hit = (sel["occ_det"][:, None] == np.flatnonzero(target)[None, :]).any(axis=1) & np.all(sel["occ_voxel"] == event["voxel"], axis=1)

@@ -261,6 +261,22 @@ class Recording:
             )
         raise RecordingError(f"{self.path}: {topic} has no message that can be decoded")
 
+    def reported(self, xyz: Any) -> tuple[float, float, float]:
+        """A position as the artifacts give it: env frame, m (to 0.1 mm); in the image plane, the colour image's
+        pixel (to 0.1 px) with z 0."""
+        x, y, z = (float(v) for v in xyz)
+        if self.image_plane:
+            s = self.plane_scale
+            return round(x / s, 1), round(y / s, 1), 0.0
+        return round(x, 4), round(y, 4), round(z, 4)
+
+    def env_position(self, reported: Any) -> np.ndarray:
+        """A position as the artifacts give it (:meth:`reported`) back in the environment frame."""
+        p = np.asarray(reported, dtype=np.float64)
+        if self.image_plane:
+            return np.array([p[0] * self.plane_scale, p[1] * self.plane_scale, 1.0])
+        return p
+
     def _plane_camera(self) -> CameraModel:
         size = None
         if self.has("camera_info"):

@@ -31,7 +31,8 @@ def _ijk(v: Any) -> tuple[int, int, int]:
 @dataclass(frozen=True)
 class Event:
     """The grasp or the release as detect.json gives it: when (stamp, and seconds from the recording's start),
-    which hand, where (its voxel, and the target's position there, env frame, m: its round shape's centre, else
+    which hand, where (its voxel, and the target's position there, env frame, m, or pixels in the image plane: its
+    round shape's centre, else
     the median of its seen points; ``located_by`` says which), and how it was timed."""
 
     stamp_ns: int
@@ -60,7 +61,7 @@ class Event:
     def of(cls, rec: Recording, c: Candidate) -> Event:
         stamp = c.event_ns
         where = c.centre if c.centre is not None else c.position
-        return cls(stamp, pipeline.stamp_t(rec, stamp), c.hand, c.voxel, (round(where[0], 4), round(where[1], 4), round(where[2], 4)),
+        return cls(stamp, pipeline.stamp_t(rec, stamp), c.hand, c.voxel, rec.reported(where),
                    c.stamp_ns, (c.contact_start_ns, c.contact_end_ns), c.rule,
                    (pipeline.stamp_t(rec, c.window_ns[0]), pipeline.stamp_t(rec, c.window_ns[1])), c.shape)
 

@@ -116,8 +116,7 @@ def encode(parsed: ParseResult, detected: Detected, grasp: Event, release: Event
     grasp-release FoA and the hand's path between grasp and release (env frame, m). With ``plane_scale`` (an
     image-plane recording's metres per pixel) every position, the path and the waypoint spacing are in pixels."""
     spacing, units = cfg.waypoint_spacing_m, "m"
-    if plane_scale is not None:
-        grasp, release = _pixels(grasp, plane_scale), _pixels(release, plane_scale)
+    if plane_scale is not None:  # (the events are in pixels already: detect.json's)
         hand_path = np.column_stack([hand_path[:, :2] / plane_scale, np.zeros(len(hand_path))])
         spacing, units = spacing / plane_scale, "px"
     tasks: list[Task] = []
@@ -128,7 +127,3 @@ def encode(parsed: ParseResult, detected: Detected, grasp: Event, release: Event
         tasks.append(task)
     return TaskModel(inputs_sha256, detected.recording, parsed.text, detected.frame, tuple(tasks), units=units)
 
-
-def _pixels(event: Event, scale: float) -> Event:
-    x, y, _ = event.position
-    return dataclasses.replace(event, position=(round(x / scale, 1), round(y / scale, 1), 0.0))

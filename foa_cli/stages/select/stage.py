@@ -185,8 +185,7 @@ def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, targe
         voxels.setdefault((int(v[0]), int(v[1]), int(v[2])), []).append(int(i))
 
     def median(ix: list[int]) -> tuple[float, float, float]:
-        m = np.median(table.xyz[ix], axis=0)
-        return round(float(m[0]), 4), round(float(m[1]), 4), round(float(m[2]), 4)
+        return rec.reported(np.median(table.xyz[ix], axis=0))  # (pixels in the image plane)
 
     level = rec.levelling  # a round shape stands on the vertical: fitted where up is known (z, or the IMU's gravity)
 
