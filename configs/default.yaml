@@ -109,7 +109,7 @@ select:
     color_min_saturation: 0.25   # (float) HSV saturation below which a pixel votes black, white or none, not a hue
     color_black_value: 0.22      # (float) HSV value below which a pixel votes black
     color_white_value: 0.70      # (float) HSV value above which an unsaturated pixel votes white
-    points_for: target           # (str) target: only the classes the instruction's target may be (its name's, synonyms' and confusions') get their 3D points; the others their box and colour (the FoA saves the measuring too; detections.npz says which). all: every detection (foa eval: the no-FoA baseline needs them)
+    points_for: target           # (str) target: only the classes the instruction's target may be (its name's, synonyms' and confusions') get their colour and 3D points; the others their box alone (the FoA saves the measuring too; detections.npz says which). all: every detection (foa eval: the no-FoA baseline needs them)
     # The FoA saves the detector's time: a network detector (ssd-coco, onnx) looks at a frame where a hand is near an
     # object it found, and elsewhere only now and then; recorded detections are read in every frame. detections.npz's
     # frame_stamp_ns lists the frames looked at, and the existence probability is smoothed over them in time.

@@ -21,7 +21,7 @@ from foa_cli.errors import RecordingError
 from foa_cli.geometry import Array, apply, invert
 from foa_cli.recording.reader import Recording
 from foa_cli.recording.types import NUM_JOINTS, Frame, Skeleton
-from foa_cli.stages.select.measure import body_points, measure
+from foa_cli.stages.select.measure import UNMEASURED, body_points, measure
 
 Progress = Optional[Callable[[int], None]]
 
@@ -119,7 +119,8 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
                       classes: Optional[frozenset[str]] = None) -> DetectionTable:
     """Detect every object in every frame looked at (a network detector's: :func:`worth_a_look`; recorded
     detections: every frame) and measure colour and 3D (paper III-B-2); with ``classes``, the 3D of those classes'
-    detections only (the others: box and colour), and only their boxes are a reason to look."""
+    detections only (the others: their box alone; the FoA never asks their colour), and only their boxes are a
+    reason to look."""
     rec.dropped.clear()  # counts of this pass only
     cam = rec.camera
     u, v = np.meshgrid(np.arange(cam.width, dtype=np.float64), np.arange(cam.height, dtype=np.float64))
@@ -152,7 +153,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
             if points_too and body is None and len(poses) and not rec.image_plane:  # (in the plane a hand covers what it holds)
                 body = np.concatenate([body_points(p) for p in poses])
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
-                        float(cam.k[0, 0]), cfg.select.measure, body, points_too)
+                        float(cam.k[0, 0]), cfg.select.measure, body) if points_too else UNMEASURED
             occ.append((len(rows), m.voxels, m.voxel_counts, m.voxel_centroids))
             surf.append((len(rows), m.surface))
             rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent,

@@ -91,8 +91,7 @@ def _background(hsv: NDArray[np.uint8], inner: tuple[int, int, int, int], outer:
 
 
 def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], rays: Array, box: Array,
-            env_T_cam: Array, fx: float, cfg: MeasureConfig, body: Optional[Array] = None,
-            points_too: bool = True) -> Measurement:
+            env_T_cam: Array, fx: float, cfg: MeasureConfig, body: Optional[Array] = None) -> Measurement:
     """Colour and 3D of one detection (paper III-B-2), robust to background and occluders.
 
     Pixels of the background's colours (taken from a ring around the box) are
@@ -100,8 +99,7 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     (the median of the box's centre), which rejects both the background behind
     and a hand in front. Points within ``cfg.body_radius_m`` of the
     demonstrator's body (``body``: points along the skeleton's bones, env
-    frame) are the demonstrator, not the object. Without ``points_too``, the
-    colour alone (no 3D position, points or voxels).
+    frame) are the demonstrator, not the object.
     """
     hgt, wid = colour.shape[:2]
     inner = box_bounds(box, wid, hgt)
@@ -129,7 +127,7 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     points = np.zeros((0, 3))
     if np.isfinite(seed):  # depth with enough valid pixels
         in_band = valid & (np.abs(np.where(valid, d, 0) - seed) <= band)
-    if np.isfinite(seed) and points_too:
+    if np.isfinite(seed):
         pick = in_band & fg
         if pick.sum() < cfg.min_points:
             pick = in_band
@@ -210,6 +208,10 @@ def _summarise(color: str, points: Array, voxel: float) -> Measurement:
     cells = np.stack([(uniq >> 42) - 2**20, ((uniq >> 21) & (2**21 - 1)) - 2**20, (uniq & (2**21 - 1)) - 2**20], axis=1)
     surface = points[np.linspace(0, len(points) - 1, min(len(points), SURFACE_POINTS)).astype(np.int64)]
     return Measurement(color, mean, len(points), extent, cells, counts, sums / counts[:, None], surface)
+
+
+# A detection of a class the target cannot be (select.measure.points_for: target): no colour, no 3D.
+UNMEASURED = _summarise("", np.zeros((0, 3)), 1.0)
 
 
 def voxel_of(xyz: Array, size: float) -> NDArray[np.int64]:
