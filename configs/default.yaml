@@ -92,6 +92,7 @@ parse:
           cutting board, soap bottle, paper towel, toilet paper, dish sponge, salt shaker, pepper shaker]
   quantity_nouns: [set, piece, slice, bunch, pair, couple, handful, bit, chunk, bar, pack, packet, loaf, bag, stack, pile, lot, wedge, cluster, head, section, half]  # (list) "two sets of keys" targets the keys
   part_nouns: [door, handle, lid, cap, knob, top]     # (list) "the door of the fridge" targets the fridge
+  motion_nouns: [step, stride, pace, left, right, u-turn]  # (list) the object of a way of moving ("take two steps", "hang a right") is no target
   fillers: [um, uh, er, erm, hmm, uhm, mm]            # (list) dropped before parsing
 
 select:

@@ -68,6 +68,7 @@ class ParseConfig:
     names: tuple[str, ...]
     quantity_nouns: tuple[str, ...]
     part_nouns: tuple[str, ...]
+    motion_nouns: tuple[str, ...]
     fillers: tuple[str, ...]
 
 

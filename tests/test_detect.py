@@ -10,9 +10,7 @@ import pytest
 from foa_cli.config import Config
 from foa_cli.stages.detect.events import Candidate, candidates, choose, smooth_existence
 from foa_cli.stages.detect.locations import Locations
-from foa_cli.stages.encode.model import task_group
 from foa_cli.stages.encode.templates import fit_circle, waypoints
-from foa_cli.stages.parse.parser import Target, TaskCandidate
 
 S = 1_000_000_000
 
@@ -153,12 +151,6 @@ def test_waypoints_are_spaced_and_keep_the_ends() -> None:
     wp = waypoints(path, 0.05)
     assert wp[0] == pytest.approx([0, 0, 0]) and wp[-1] == pytest.approx([1, 0, 0])
     assert np.all(np.diff(wp[:, 0]) <= 0.05 + 1e-9) and len(wp) == 21
-
-
-def test_task_groups_merge_verbs_of_one_task() -> None:
-    cup = Target("cup")
-    groups = task_group([TaskCandidate("pick", cup, "pick-place"), TaskCandidate("place", cup, "pick-place")])
-    assert [(g.type, list(g.verbs)) for g in groups] == [("pick-place", ["pick", "place"])]
 
 
 def _reach_scene(overshoot: float) -> tuple[Locations, np.ndarray, np.ndarray, dict[str, np.ndarray], float, float]:

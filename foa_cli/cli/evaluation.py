@@ -19,22 +19,28 @@ if TYPE_CHECKING:
 @app.command("parse-bench")
 def parse_bench_cmd(
     labelled: Path = typer.Option(Path("tests/data/instructions.tsv"), "--labelled", help="Our labelled set (TSV)."),
+    steps: Path = typer.Option(Path("tests/data/steps.jsonl"), "--steps", help="Our set of several steps (JSONL)."),
     alfred: Path = typer.Option(Path("../shared/instructions/alfred_valid_seen_goals.jsonl"), "--alfred", help="ALFRED goals (JSONL)."),
+    alfred_steps: Path = typer.Option(Path("../shared/instructions/alfred_valid_seen_steps.jsonl"), "--alfred-steps",
+                                      help="ALFRED step-by-step instructions (JSONL)."),
     parser: Optional[ParserName] = typer.Option(None, "--parser"),
     misses: int = typer.Option(0, "--misses", help="Show this many misses per set."),
 ) -> None:
     """Accuracy per field of the language parser, and its speed."""
     import time
 
-    from foa_cli.eval.parse_bench import load_alfred, load_tsv, score
+    from foa_cli.eval.parse_bench import load_alfred, load_alfred_steps, load_steps, load_tsv, score
 
     t0 = time.perf_counter()
     lp = language_parser(parser)
     load_s = time.perf_counter() - t0
     table = Table(title=f"language parser: {lp.backend.info.backend} {lp.backend.info.model} {lp.backend.info.version} (loaded in {load_s:.1f} s)")
-    for col in ("set", "instructions", "verbs", "target", "target (head noun)", "color", "instructions/s"):
+    fields = ("verbs", "target", "target (head noun)", "color", "step", "steps (whole list)")
+    for col in ("set", "instructions", *fields, "instructions/s"):
         table.add_column(col, justify="left" if col == "set" else "right")
-    for name, path, loader in (("ours", labelled, load_tsv), ("ALFRED valid_seen", alfred, load_alfred)):
+    for name, path, loader in (("ours", labelled, load_tsv), ("ours, several steps", steps, load_steps),
+                               ("ALFRED valid_seen", alfred, load_alfred),
+                               ("ALFRED valid_seen steps", alfred_steps, load_alfred_steps)):
         if not path.exists():
             err.print(f"[yellow]skipped[/] {name}: {path} not found", highlight=False)
             continue
@@ -42,11 +48,11 @@ def parse_bench_cmd(
         t0 = time.perf_counter()
         result = score(lp, items)
         rate = len(items) / max(time.perf_counter() - t0, 1e-9)
-        cells = [f"{100 * result.accuracy(k):.1f}%" if k in result.labelled else "—"
-                 for k in ("verbs", "target", "target (head noun)", "color")]
+        cells = [f"{100 * result.accuracy(k):.1f}%" if k in result.labelled else "—" for k in fields]
         table.add_row(name, str(len(items)), *cells, f"{rate:.0f}")
         for miss in result.misses[:misses]:
-            err.print(f"  {name} miss {miss['failed']}: {miss['text']!r} -> {miss['got']['verbs']} {miss['got']['target']}", highlight=False)
+            got = [(st["object"]["name"], st["type"]) for st in miss["got"]["steps"]] if "steps (whole list)" in miss["failed"] else (miss["got"]["verbs"], miss["got"]["target"])
+            err.print(f"  {name} miss {miss['failed']}: {miss['text']!r} -> {got}", highlight=False)
     out.print(table)
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any, Optional, Union
 
 from foa_cli.errors import UsageError
-from foa_cli.stages.parse.parser import LanguageParser, ParseResult
+from foa_cli.stages.parse.parser import LanguageParser, ParseResult, Step
 
 
 @dataclass(frozen=True)
@@ -19,6 +19,8 @@ class Labelled:
     verbs: Optional[list[str]]
     accept: Optional[list[str]]  # [] means no target
     color: Union[None, str, list[str], bool] = False  # False: not labelled
+    steps: Optional[list[tuple[str, list[str]]]] = None  # each step's task type and the names allowed for its object
+    step_types: Optional[frozenset[str]] = None  # the task types the set labels (None: every type)
 
 
 @dataclass
@@ -64,6 +66,40 @@ def load_alfred(path: Path) -> list[Labelled]:
     return items
 
 
+def load_steps(path: Path, step_types: Optional[frozenset[str]] = None) -> list[Labelled]:
+    """Instructions of several steps (JSONL: text, steps of type and accept), each step by the names allowed for its
+    object; ``step_types``: the types the set labels, when it labels only some."""
+    items = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if line.strip():
+            row = json.loads(line)
+            items.append(Labelled(row["text"], None, None, steps=[(st["type"], [a.lower() for a in st["accept"]])
+                                                                  for st in row["steps"]], step_types=step_types))
+    return items
+
+
+def load_alfred_steps(path: Path) -> list[Labelled]:
+    """ALFRED step-by-step instructions: only their pickups and puts are labelled (an opened cabinet is neither right
+    nor wrong there)."""
+    return load_steps(path, frozenset({"pick-place"}))
+
+
+def _labelled_steps(result: ParseResult, item: Labelled) -> list[Step]:
+    return [st for st in result.steps if item.step_types is None or st.type in item.step_types]
+
+
+def _step_hits(result: ParseResult, item: Labelled) -> list[bool]:
+    """Whether each labelled step is the parser's step at the same place (type, and object name or head noun), of
+    the parser's steps of the types the set labels."""
+    assert item.steps is not None
+    steps, got = item.steps, _labelled_steps(result, item)
+    hits = []
+    for k, (kind, accept) in enumerate(steps):
+        st = got[k] if k < len(got) else None
+        hits.append(st is not None and st.type == kind and (st.object.name in accept or st.object.name.split()[-1] in accept))
+    return hits
+
+
 def _target_ok(result: ParseResult, accept: list[str], head: bool) -> bool:
     """The name is accepted; with ``head``, its head noun may be accepted instead."""
     if not accept:
@@ -88,6 +124,11 @@ def score(parser: LanguageParser, items: list[Labelled]) -> Score:
         if item.color is not False:
             got = res.target.attributes.get("color") if res.target else None
             checks["color"] = got == item.color
+        if item.steps is not None:
+            hits = _step_hits(res, item)
+            out.labelled["step"] = out.labelled.get("step", 0) + len(hits)
+            out.correct["step"] = out.correct.get("step", 0) + sum(hits)
+            checks["steps (whole list)"] = all(hits) and len(_labelled_steps(res, item)) == len(item.steps)
         for name, ok in checks.items():
             out.labelled[name] = out.labelled.get(name, 0) + 1
             out.correct[name] = out.correct.get(name, 0) + int(ok)

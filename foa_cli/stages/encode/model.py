@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
@@ -14,7 +13,7 @@ from foa_cli.config import EncodeConfig
 from foa_cli.geometry import Array
 from foa_cli.stages.detect.stage import Detected, Event
 from foa_cli.stages.encode.templates import position_parameters
-from foa_cli.stages.parse.parser import ParseResult, Target, TaskCandidate
+from foa_cli.stages.parse.parser import ParseResult, Target
 
 
 @dataclass(frozen=True)
@@ -98,21 +97,14 @@ IMAGE_PLANE_NOTE = ("image plane: positions and waypoints are pixels of the colo
                     "needs them lifted to 3D (a depth camera, or a known table plane and the camera's calibration)")
 
 
-def task_group(candidates: Sequence[TaskCandidate]) -> list[Task]:
-    """Consecutive task candidates of one type and object form one task (not yet filled)."""
-    tasks: list[Task] = []
-    for c in candidates:
-        last = tasks[-1] if tasks else None
-        if last is not None and last.type == c.type and (last.object and last.object.name) == (c.object and c.object.name):
-            tasks[-1] = dataclasses.replace(last, verbs=(*last.verbs, c.verb))
-        else:
-            tasks.append(Task(c.type, (c.verb,), c.object))
-    return tasks
+def task_list(parsed: ParseResult) -> list[Task]:
+    """The instruction's tasks, not yet filled: its steps (parser.steps_of), in the order they begin."""
+    return [Task(st.type, st.verbs, st.object) for st in parsed.steps]
 
 
 def encode(parsed: ParseResult, detected: Detected, grasp: Event, release: Event, hand_path: Array, cfg: EncodeConfig,
            inputs_sha256: str, plane_scale: Optional[float] = None) -> TaskModel:
-    """The task model: the parse's task candidates grouped into tasks; the first task on the target is filled with the
+    """The task model: the parse's steps as tasks; the first task on the target is filled with the
     grasp-release FoA and the hand's path between grasp and release (env frame, m). With ``plane_scale`` (an
     image-plane recording's metres per pixel) every position, the path and the waypoint spacing are in pixels."""
     spacing, units = cfg.waypoint_spacing_m, "m"
@@ -120,7 +112,7 @@ def encode(parsed: ParseResult, detected: Detected, grasp: Event, release: Event
         hand_path = np.column_stack([hand_path[:, :2] / plane_scale, np.zeros(len(hand_path))])
         spacing, units = spacing / plane_scale, "px"
     tasks: list[Task] = []
-    for task in task_group(parsed.tasks):
+    for task in task_list(parsed):
         if task.object is not None and task.object.name == detected.target.name and not any(t.grasp for t in tasks):
             task = dataclasses.replace(task, hand=grasp.hand, grasp=Where.of(grasp), release=Where.of(release),
                                        parameters=position_parameters(task.type, hand_path, spacing))

@@ -37,6 +37,7 @@ _PLURALIA = {"scissors", "tongs", "pliers", "tweezers", "pants", "jeans", "trous
 # A verb in these relations describes a noun ("a washed plate") or a clause, not an instruction.
 _NOT_INSTRUCTED = {"amod", "acl", "acl:relcl", "compound", "nmod", "nsubj", "csubj"}
 _CLAUSE_BOUNDARY = {"VERB", "ADP", "SCONJ", "CCONJ", "PUNCT"}
+_DIRECTIONS = {"left", "right", "around", "back", "backward", "backwards", "forward", "forwards", "round"}
 
 
 @dataclass(frozen=True)
@@ -68,6 +69,84 @@ class TaskCandidate:
 
 
 @dataclass(frozen=True)
+class Step:
+    """One manipulation of the instruction: the verbs that say it, its task type and its object."""
+
+    verbs: tuple[str, ...]
+    type: str
+    object: Target
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"verbs": list(self.verbs), "type": self.type, "object": self.object.to_dict()}
+
+
+# What a pick-place verb says of the manipulation: the object taken up, or put down (the rest say both: move, bring).
+_TAKE = {"pick", "lift", "grab", "grasp", "take", "get", "fetch"}
+_CLOSE = {"close", "shut"}
+_PUT = {"place", "put", "set", "drop", "lay", "release", "deposit", "position", "stick", "return", "throw", "toss"}
+
+
+def same_object(a: str, b: str) -> bool:
+    """Whether two names may say one object: equal, or one the other with words left out at either end
+    ("the hand towel ... the towel", "the remote control ... the remote")."""
+    if a == b:
+        return True
+    short, long = sorted((a.split(), b.split()), key=len)
+    return short == long[len(long) - len(short):] or short == long[:len(short)]
+
+
+def _continues(step: Step, t: TaskCandidate) -> bool:
+    """Whether candidate ``t`` may go on with ``step``: the same task type and object, not another colour of it
+    ("the black cup ... the white cup"), and, for a door or a drawer, the same way (opening, then closing it is
+    two steps)."""
+    assert t.object is not None
+    if step.type != t.type or not same_object(step.object.name, t.object.name):
+        return False
+    a, b = step.object.attributes.get("color"), t.object.attributes.get("color")
+    if a and b and a != b:
+        return False
+    return t.type == "pick-place" or (t.verb in _CLOSE) == (step.verbs[-1] in _CLOSE)
+
+
+def steps_of(tasks: list[TaskCandidate]) -> list[Step]:
+    """The manipulations, in the order they begin: task candidates with an object, grouped.
+
+    A candidate joins the step before it when it has the same task type and
+    object, unless that step has already put its object down and this one takes
+    an object up: "pick up a book, put it on the bed, pick up the other book"
+    is two steps of one name. An object taken up and not yet put down is held
+    across other steps: in "pick up the plate, open the cabinet, put the plate
+    in it" the put ends the plate's step. A verb without an object ("turn
+    around") is no manipulation.
+    """
+    out: list[Step] = []
+    moved: list[bool] = []  # per step: whether a verb has put it down or moved it ("carry it to the tub")
+    put: list[bool] = []  # per step: whether a verb has put it down
+    for t in tasks:
+        if t.object is None:
+            continue
+        takes = t.verb not in _PUT
+        at: Optional[int] = None
+        if out and _continues(out[-1], t) and not (t.type == "pick-place" and moved[-1] and t.verb in _TAKE):
+            at = len(out) - 1
+        elif t.type == "pick-place" and t.verb not in _TAKE:  # a put or a carry: of the object still held, if it
+            held = [k for k, st in enumerate(out) if st.type == "pick-place" and not put[k]]  # is this one
+            if held and _continues(out[held[-1]], t):
+                at = held[-1]
+        if at is None:
+            out.append(Step((t.verb,), t.type, t.object))
+            moved.append(t.verb not in _TAKE)
+            put.append(not takes)
+            continue
+        last = out[at]
+        attrs = {**t.object.attributes, **last.object.attributes}  # what was said first stands
+        out[at] = Step((*last.verbs, t.verb), last.type, Target(last.object.name, attrs, last.object.part))
+        moved[at] = moved[at] or t.verb not in _TAKE
+        put[at] = put[at] or not takes
+    return out
+
+
+@dataclass(frozen=True)
 class ParseResult:
     """The language parser's output for one instruction."""
 
@@ -77,12 +156,18 @@ class ParseResult:
     tasks: list[TaskCandidate]
     parser: ParserInfo
 
+    @property
+    def steps(self) -> list[Step]:
+        """The manipulations said, in order (:func:`steps_of`); the target is the first one's object."""
+        return steps_of(self.tasks)
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "schema": SCHEMA, "text": self.text, "verbs": self.verbs,
             "target": self.target.to_dict() if self.target else None,
             "tasks": [{"verb": t.verb, "object": t.object.to_dict() if t.object else None, "type": t.type}
                       for t in self.tasks],
+            "steps": [st.to_dict() for st in self.steps],
             "parser": describe(self.parser),
         }
 
@@ -160,13 +245,16 @@ class Tree:
         return next((p for adp, p in self.preps(t) if adp == "of"), None)
 
 
-def _object(tree: Tree, v: Token) -> Optional[Token]:
-    """The accusative object of verb ``v``, shared across coordinated verbs."""
+def _object(tree: Tree, kb: ParseConfig, v: Token) -> Optional[Token]:
+    """The accusative object of verb ``v``, shared across coordinated verbs. A verb that a direction completes
+    ("turn left and carry the cup", "turn around to face the sink") is a way of moving: its own object only."""
     objs = [c for c in tree.children(v, "obj") if c.lower != "please"]
     if objs:
         return objs[0]
-    for c in tree.children(v, "conj"):
-        if c.upos == "VERB" and c.i > v.i:
+    if any(c.lower in _DIRECTIONS for c in tree.children(v, "advmod", "prt", "compound:prt", "compound")):
+        return None
+    for c in tree.children(v, "conj"):  # "pick up and put away the cup"; not "turn around and face the counter"
+        if c.upos == "VERB" and c.i > v.i and c.lemma in kb.verbs:
             shared = [o for o in tree.children(c, "obj")]
             if shared:
                 return shared[0]
@@ -288,16 +376,18 @@ def _refine(kb: ParseConfig, task: str, name: Optional[str]) -> str:
 def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConfig, info: ParserInfo) -> ParseResult:
     """The FoA filters of one parsed instruction."""
     tree = Tree(tokens, names)
-    history: list[tuple[Target, Token]] = []
+    history: list[tuple[Target, Token, str]] = []  # each object named, its token and its verb's task type
     tasks: list[TaskCandidate] = []
     target: Optional[Target] = None
     for v in tokens:
         if v.upos != "VERB" or v.dep in _NOT_INSTRUCTED:
             continue
-        obj = _object(tree, v)
+        obj = _object(tree, kb, v)
         resolved = _resolve(tree, kb, obj, v, history) if obj is not None else None
         if resolved is not None and obj is not None and obj.lower not in _REFERRING and obj.lemma != "one":
-            history.append((resolved, obj))
+            history.append((resolved, obj, _refine(kb, kb.verbs.get(v.lemma, ""), resolved.name)))
+        if resolved is not None and (resolved.name in kb.motion_nouns or resolved.name.split()[-1] in kb.motion_nouns):
+            resolved = None  # "take two steps": a way of moving, not an object
         if v.lemma in kb.verbs:
             tasks.append(TaskCandidate(v.lemma, resolved, _refine(kb, kb.verbs[v.lemma], resolved.name if resolved else None)))
             if target is None and resolved is not None:
@@ -305,9 +395,20 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
     return ParseResult(text, [t.verb for t in tasks], target, tasks, info)
 
 
-def _resolve(tree: Tree, kb: ParseConfig, obj: Token, verb: Token, history: list[tuple[Target, Token]]) -> Optional[Target]:
+def _antecedent(kb: ParseConfig, verb: Token, history: list[tuple[Target, Token, str]]) -> Target:
+    """What a pronoun object of ``verb`` refers to: the last object named; for a verb of an articulated object
+    (open, close), the last object such a verb had ("open the drawer, put the spoon in, close it")."""
+    kind = kb.verbs.get(verb.lemma, "pick-place")
+    if kind != "pick-place":
+        for target, _, had in reversed(history):
+            if had in ("rotate-linkage", "slide"):
+                return target
+    return history[-1][0]
+
+
+def _resolve(tree: Tree, kb: ParseConfig, obj: Token, verb: Token, history: list[tuple[Target, Token, str]]) -> Optional[Target]:
     if obj.lower in _REFERRING or obj.lemma == "one" or obj.upos == "PRON":
-        antecedent = history[-1][0] if history else _preceding_noun(tree, kb, obj)
+        antecedent = _antecedent(kb, verb, history) if history else _preceding_noun(tree, kb, obj)
         if antecedent is None:
             return None
         own = _attributes(tree, kb, obj, obj, verb)

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: fc6218664bd846c3
+inputs_sha256: b3bc4f93fe44e776
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
