@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import pytest
 
 from foa_cli.config import Config
 from foa_cli.eval.parse_bench import load_alfred_steps, load_steps, score
+from foa_cli.recording.writer import RecordingWriter
 from foa_cli.stages.parse.backends import SpacyBackend
 from foa_cli.stages.parse.parser import LanguageParser, Target, TaskCandidate, same_object, steps_of
 from tests.conftest import ROOT, SHARED, needs_shared
+from tests.test_cli import run
 
 OURS = ROOT / "tests" / "data" / "steps.jsonl"
 ALFRED_STEPS = SHARED / "instructions" / "alfred_valid_seen_steps.jsonl"
@@ -82,3 +87,18 @@ def test_accuracy_on_alfreds_step_by_step_instructions(lp: LanguageParser) -> No
     assert len(items) == 299
     result = score(lp, items)
     assert result.accuracy("steps (whole list)") >= 0.90 and result.accuracy("step") >= 0.95
+
+
+def test_each_step_keeps_when_its_message_was_said(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """A transcript said one message at a time: the steps come from the whole (the pronoun in the second message
+    is the first's cup), and each step keeps the log time of the message that says it."""
+    rec = tmp_path / "said.mcap"
+    with RecordingWriter(rec) as w:
+        for t, text in ((0.0, "Pick up the red cup."), (2.5, "Put it on the shelf."), (6.0, "Now open the fridge.")):
+            w.write("/transcript", "std_msgs/String", {"data": text}, int(t * 1e9))
+    code, _, err = run(capsys, monkeypatch, "parse", str(rec), "-o", str(tmp_path / "out"))
+    assert code == 0, err
+    doc = json.loads((tmp_path / "out" / "said" / "parse.json").read_text())
+    assert [(st["type"], st["object"]["name"], st["said_t"]) for st in doc["steps"]] == [
+        ("pick-place", "cup", 0.0), ("rotate-linkage", "fridge", 6.0)]

@@ -359,11 +359,15 @@ class Recording:
     # -- streams -----------------------------------------------------------------
     def transcript(self) -> Optional[str]:
         """The spoken instruction: every String joined in log-time order, or None."""
-        if not self.has("transcript"):
-            return None
-        parts = sorted((raw.log_time_ns, str(msg.data)) for raw, msg in self.messages({self.topic("transcript")}, direct=True))
-        text = " ".join(p.strip() for _, p in parts if p.strip())
+        text = " ".join(p for _, p in self.transcript_messages())
         return text or None
+
+    def transcript_messages(self) -> list[tuple[int, str]]:
+        """The transcript's messages (log time ns, text), in log-time order, empty ones left out."""
+        if not self.has("transcript"):
+            return []
+        parts = sorted((raw.log_time_ns, str(msg.data)) for raw, msg in self.messages({self.topic("transcript")}, direct=True))
+        return [(t, p.strip()) for t, p in parts if p.strip()]
 
     def detections(self) -> list[Detection]:
         """Every recorded 2D detection, in stamp order."""

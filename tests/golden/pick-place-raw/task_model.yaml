@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 5a704e7a433d9d3f
+inputs_sha256: 75ae3bf5aebeb615
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
