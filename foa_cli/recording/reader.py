@@ -215,9 +215,16 @@ class Recording:
 
     @cached_property
     def image_plane(self) -> bool:
-        """Whether the recording has no depth (a plain video): its positions are then in the image plane (README:
-        the image-plane mode), the colour image's pixels scaled by :attr:`plane_scale`, z = that scale."""
-        return not self.has("depth")
+        """Whether the recording is a plain video's (no depth, and an uncalibrated camera: no CameraInfo, or one
+        whose K is zero, as foa import writes it): its positions are then in the image plane (README: the
+        image-plane mode), the colour image's pixels scaled by :attr:`plane_scale`, at z = 1."""
+        if self.has("depth"):
+            return False
+        if not self.has("camera_info"):
+            return True
+        for _, msg in self.messages({self.topic("camera_info")}, direct=True):
+            return decode.camera_model(msg) is None
+        return True
 
     @cached_property
     def plane_scale(self) -> float:
