@@ -199,6 +199,7 @@ detect:
   closure_m: 0.015             # (float) how much farther from the surface than in the hold the fingertip is when it first touches (the fingers' closing travel)
   noise_k: 2.5                 # (float) or this many times the hold's jitter (robust), when larger
   closure_max_s: 0.3           # (float) the window is at most this long: the fingers close (or open) within it; a surface crossing farther from the approach's end is cut to it
+  window_at: 0.5               # (float) where in the window the moment is taken: 0 its surface end (the tip within closure_m), 1 the approach's end
   contact_margin_m: 0.03       # (float) the hand's dwell lasts while it stays within this of its position at the closest approach ...
   dwell_gap_s: 0.2             # (float) ... across excursions at most this long (a tracker's inferred joint drifts off and back; a departure does not return)
   onset: min-jerk              # (str) min-jerk: the approach ends where a minimum-jerk fit of its deceleration ends (and the departure begins where its fit begins); margin: the ends of the dwell

@@ -174,6 +174,7 @@ class DetectConfig:
     hold_s: float
     closure_m: float
     closure_max_s: float
+    window_at: float
     noise_k: float
     speed_tol_mps: float
     speed_smooth_s: float
@@ -351,6 +352,7 @@ def _check_ranges(cfg: Config) -> None:
                        "select.foa.weak_score": cfg.select.foa.weak_score, "select.measure.min_score": cfg.select.measure.min_score, "select.foa.weak_radius_extent": cfg.select.foa.weak_radius_extent}
     bounded["recording.hands_min_confidence"] = rec.hands_min_confidence
     bounded["recording.hands_pose_min_visibility"] = rec.hands_pose_min_visibility
+    bounded["detect.window_at"] = cfg.detect.window_at
     bounded["select.measure.look.near_score"] = cfg.select.measure.look.near_score
     bounded["select.measure.look.coarse_share"] = cfg.select.measure.look.coarse_share
     for key, number in bounded.items():

@@ -218,7 +218,7 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
                 lo, hi = (kin - cfg.closure_max_s, kin) if kind == "grasp" else (kin, kin + cfg.closure_max_s)
                 touch = float(np.clip(touch, lo, hi))
                 window = (min(touch, kin), max(touch, kin))
-                touch, rule = 0.5 * (window[0] + window[1]), "window"
+                touch, rule = touch + cfg.window_at * (kin - touch), "window"
         else:
             window = (min(touch, kin), max(touch, kin))
         if touch is not None:

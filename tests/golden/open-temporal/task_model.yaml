@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: f964589a4fcd431b
+inputs_sha256: 182664afef502fce
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
