@@ -16,7 +16,6 @@ recording's K4A_START_OFFSET_NS.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any, Optional
 
@@ -24,12 +23,12 @@ import cv2
 import numpy as np
 
 from foa_cli.config import RecordingConfig, load_config
-from foa_cli.errors import ArtifactError, RecordingError
+from foa_cli.errors import RecordingError
 from foa_cli.geometry import invert, make_transform, matrix_to_quat
 from foa_cli.recording.k4a import CameraCalibration, Capture, ImuSample, captures, open_k4a, register_depth
 from foa_cli.recording.writer import (
     BASE_R_OPTICAL,
-    RecordingWriter,
+    atomic_recording,
     camera_info,
     header,
     image,
@@ -74,23 +73,12 @@ def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "n
     settings = cfg or load_config().recording
     finder = _hand_finder(settings) if hands == "mediapipe" else None
     container, info = open_k4a(src)
-    counts: dict[str, int] = {}
     colour_of: dict[int, np.ndarray] = {}  # a colour image waiting for its depth (same capture)
     import av
 
-    tmp = dst.with_name(f".{dst.name}.part")
     try:
-        try:
-            dst.parent.mkdir(parents=True, exist_ok=True)
-            writer_cm = RecordingWriter(tmp)
-        except OSError as err:
-            container.close()
-            raise ArtifactError(f"{dst}: cannot write there ({err.strerror}); choose another -o") from None
-        with container, writer_cm as writer:
-            def put(topic: str, msg_type: str, msg: dict[str, Any], stamp: int) -> None:
-                writer.write(topic, msg_type, msg, stamp)
-                counts[topic] = counts.get(topic, 0) + 1
-
+        with container, atomic_recording(dst) as out:
+            put, counts = out.put, out.counts
             first: Optional[int] = None
             for item in captures(container, info):
                 if first is None:
@@ -111,13 +99,11 @@ def import_k4a(src: Path, dst: Path, text: Optional[str] = None, hands: str = "n
             if info.depth is not None and (depth_n == 0 or abs(colour_n - depth_n) > 2):
                 raise RecordingError(f"{src}: {colour_n} colour frames but {depth_n} depth frames could be read; the file "
                                      "ends early or is damaged: record it again")
-        os.replace(tmp, dst)
     except av.error.FFmpegError as err:
-        tmp.unlink(missing_ok=True)
         raise RecordingError(f"{src}: damaged, it cannot be read past a point ({err}); record it again") from err
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    finally:
+        if finder is not None:
+            finder.close()
     return counts
 
 

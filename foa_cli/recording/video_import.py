@@ -13,7 +13,6 @@ Stamps are the frames' presentation times (ns from the video's start).
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any, Optional
 
@@ -21,9 +20,9 @@ import cv2
 import numpy as np
 
 from foa_cli.config import RecordingConfig, load_config
-from foa_cli.errors import ArtifactError, RecordingError
+from foa_cli.errors import RecordingError
 from foa_cli.recording.types import IMAGE_PLANE
-from foa_cli.recording.writer import RecordingWriter, header, joint_marker, uncalibrated_camera_info
+from foa_cli.recording.writer import atomic_recording, header, joint_marker, uncalibrated_camera_info
 
 K4A_TRACKS = ("COLOR", "DEPTH", "IR", "IMU")
 
@@ -68,35 +67,19 @@ def import_video(src: Path, dst: Path, text: Optional[str] = None, hands: str = 
     from foa_cli.detectors.hands import BodyFinder
 
     finder = BodyFinder(settings) if hands == "mediapipe" else None
-    counts: dict[str, int] = {}
-    tmp = dst.with_name(f".{dst.name}.part")
     try:
-        try:
-            dst.parent.mkdir(parents=True, exist_ok=True)
-            writer_cm = RecordingWriter(tmp)
-        except OSError as err:
-            raise ArtifactError(f"{dst}: cannot write there ({err.strerror}); choose another -o") from None
-        with container, writer_cm as writer:
-            def put(topic: str, msg_type: str, msg: dict[str, Any], stamp: int) -> None:
-                writer.write(topic, msg_type, msg, stamp)
-                counts[topic] = counts.get(topic, 0) + 1
-
-            _frames(container, put, finder, text)
-        if not counts.get("/rgb/image_raw/compressed"):
-            raise RecordingError(f"{src}: no frame could be decoded; the video is empty or damaged")
-        os.replace(tmp, dst)
+        with container, atomic_recording(dst) as out:
+            _frames(container, out.put, finder, text)
+            if not out.counts.get("/rgb/image_raw/compressed"):
+                raise RecordingError(f"{src}: no frame could be decoded; the video is empty or damaged")
     except av.error.FFmpegError as err:
-        tmp.unlink(missing_ok=True)
         raise RecordingError(f"{src}: damaged, it cannot be read past a point ({err}); encode it again") from err
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     finally:
         if finder is not None:
             finder.close()
+    counts = out.counts
     if finder is not None:
-        frames = counts.get("/rgb/image_raw/compressed", 0)
-        counts["hands: none found"] = frames - counts.get("/body_tracking_data", 0)
+        counts["hands: none found"] = counts["/rgb/image_raw/compressed"] - counts.get("/body_tracking_data", 0)
     return counts
 
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+from collections.abc import Iterator
 from pathlib import Path
 from types import TracebackType
 from typing import Any, Optional
@@ -10,6 +13,7 @@ import numpy as np
 from mcap.writer import CompressionType
 from mcap_ros2.writer import Writer
 
+from foa_cli.errors import ArtifactError
 from foa_cli.geometry import matrix_to_quat
 from foa_cli.recording.msgdefs import msgdef, schema_name
 
@@ -97,3 +101,34 @@ class RecordingWriter:
             self.close()
         else:
             self._file.close()
+
+
+class CountingWriter:
+    """A RecordingWriter's ``put``, counting the messages written per topic (``counts``)."""
+
+    def __init__(self, writer: RecordingWriter) -> None:
+        self._writer = writer
+        self.counts: dict[str, int] = {}
+
+    def put(self, topic: str, msg_type: str, msg: dict[str, Any], stamp: int) -> None:
+        self._writer.write(topic, msg_type, msg, stamp)
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+
+
+@contextlib.contextmanager
+def atomic_recording(dst: Path) -> Iterator[CountingWriter]:
+    """Write the MCAP ``dst`` whole or not at all (foa import): beside it as ``.NAME.part``, renamed when the block
+    ends, removed when it raises. A folder that cannot be written gets ArtifactError."""
+    tmp = dst.with_name(f".{dst.name}.part")
+    try:
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        writer = RecordingWriter(tmp)
+    except OSError as err:
+        raise ArtifactError(f"{dst}: cannot write there ({err.strerror}); choose another -o") from None
+    try:
+        with writer:
+            yield CountingWriter(writer)
+        os.replace(tmp, dst)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
