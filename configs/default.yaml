@@ -153,7 +153,7 @@ select:
                fridge: refrigerator, water bottle: bottle, wine bottle: bottle, spray bottle: bottle,
                mustard bottle: bottle, television: tv, phone: cell phone, remote control: remote, sofa: couch,
                table: dining table, plant: potted plant, microwave oven: microwave, doughnut: donut,
-               can: bottle, tin: bottle, soda can: bottle, tin can: bottle}  # COCO has no can: the SSD calls one a bottle, or a cup (below)
+               can: bottle, tin: bottle}  # COCO has no can: the SSD calls one a bottle, or a cup (below); "soda can" by its head noun
     # Classes a detector mistakes the target's class for (COCO SSD calls the photographed apple a sports ball, a kite or a mouse):
     # their detections count as the target only by the hysteresis above, never on their own.
     confusions: {apple: [sports ball, kite, orange, donut, mouse], orange: [sports ball, apple], cup: [vase, wine glass],
@@ -161,7 +161,7 @@ select:
     # An object the detector has no class for, named by a synonym: more classes that stand for it as that one does
     # (confident detections of them are the target's own). COCO's SSD calls a can a bottle at 0.2-0.4 before it is
     # moved and a cup at 0.4-0.55 after (the real video). A real cup in view is then taken for the can too.
-    stand_ins: {can: [cup], tin: [cup], soda can: [cup], tin can: [cup]}
+    stand_ins: {can: [cup], tin: [cup]}  # (keyed by the target's name or its head noun)
 
   # The target's round shape (select.json's centres, detect's contact): a vertical cylinder (a circle fitted to the
   # depth points in a slice at the hand's height, or the object's middle) or a sphere, fitted by RANSAC, the one

@@ -13,8 +13,9 @@ from foa_cli.detectors.hands import (
     Hand,
     agrees,
     demonstrator_side,
-    kinect_joints,
+    hand_pixels,
     lift,
+    lift_joints,
     pose_pixels,
     upright,
 )
@@ -50,7 +51,7 @@ def test_landmarks_become_the_drivers_joints_of_that_side() -> None:
     pixels[LANDMARKS["handtip"]] = [380.0, 240.0]
     depth = np.full((480, 640), 0.8, np.float32)
     for side in ("left", "right"):
-        joints = kinect_joints(Hand(side, 0.9, pixels), depth, K, D)
+        joints = lift_joints(hand_pixels(Hand(side, 0.9, pixels)), depth, K, D)
         assert set(joints) == set(KINECT_JOINTS[side].values())
         tip = joints[KINECT_JOINTS[side]["handtip"]]
         assert tip == pytest.approx([0.08, 0.0, 0.8], abs=1e-6)

@@ -215,18 +215,12 @@ class BodyFinder:
                 out.update(body)
                 self.pose_taken += 1
         for hand in hands:
-            for name, mark in LANDMARKS.items():
-                out[KINECT_JOINTS[hand.side][name]] = hand.pixels[mark]
+            out.update(hand_pixels(hand))
         return out
 
     def joints(self, rgb: NDArray[np.uint8], depth_m: NDArray[np.float32], k: Array, d: Array) -> dict[int, Array]:
         """Each joint found with depth at its pixel, in the camera frame (m)."""
-        px = self.pixels(rgb)
-        if not px:
-            return {}
-        ids = sorted(px)
-        points = lift(np.array([px[j] for j in ids]), depth_m, k, d, self.cfg.hands_window_px, self.cfg.hands_depth_band_m)
-        return {j: p for j, p in zip(ids, points) if np.all(np.isfinite(p))}
+        return lift_joints(self.pixels(rgb), depth_m, k, d, self.cfg.hands_window_px, self.cfg.hands_depth_band_m)
 
     def found_hand(self, joints: dict[int, Array]) -> bool:
         return any(KINECT_JOINTS[side]["handtip"] in joints for side in KINECT_JOINTS)
@@ -262,12 +256,19 @@ def lift(pixels: Array, depth_m: NDArray[np.float32], k: Array, d: Array, window
     return out
 
 
-def kinect_joints(hand: Hand, depth_m: NDArray[np.float32], k: Array, d: Array, window: int = 5,
-                  band_m: float = 0.02) -> dict[int, Array]:
-    """The hand's Azure Kinect joints (index -> camera-frame point, m) from its landmarks, those with depth."""
-    names = list(LANDMARKS)
-    points = lift(hand.pixels[[LANDMARKS[n] for n in names]], depth_m, k, d, window, band_m)
-    return {KINECT_JOINTS[hand.side][n]: p for n, p in zip(names, points) if np.all(np.isfinite(p))}
+def hand_pixels(hand: Hand) -> dict[int, Array]:
+    """The hand's Azure Kinect joints of its side (wrist, hand, hand tip, thumb) at their landmarks' pixels."""
+    return {KINECT_JOINTS[hand.side][name]: hand.pixels[mark] for name, mark in LANDMARKS.items()}
+
+
+def lift_joints(pixels: dict[int, Array], depth_m: NDArray[np.float32], k: Array, d: Array, window: int = 5,
+                band_m: float = 0.02) -> dict[int, Array]:
+    """Joints (index -> pixel) lifted to camera-frame points (m) with :func:`lift`; those without depth left out."""
+    if not pixels:
+        return {}
+    ids = sorted(pixels)
+    points = lift(np.array([pixels[j] for j in ids]), depth_m, k, d, window, band_m)
+    return {j: p for j, p in zip(ids, points) if np.all(np.isfinite(p))}
 
 
 def hands_skeleton(rec: Recording) -> Skeleton:

@@ -28,7 +28,7 @@ from foa_cli.recording.roles import COMPRESSED, Role, normalise_type, require, r
 from foa_cli.recording.ros2 import Ros2Decoder
 from foa_cli.recording.skeleton import Bodies
 from foa_cli.recording.tf import TfBuffer
-from foa_cli.recording.types import IMAGE_PLANE, WRISTS, CameraModel, Detection, Frame, Skeleton
+from foa_cli.recording.types import IMAGE_PLANE, CameraModel, Detection, Frame, Skeleton
 
 
 class Recording:
@@ -231,18 +231,12 @@ class Recording:
         """Metres per pixel in the image plane: ``recording.plane_hand_length_m`` over the hand's median apparent
         length (wrist to middle knuckle, px), so that every length is in units of the hand's own size."""
         topic = self.roles["skeleton"].topic
-        lengths: dict[int, list[float]] = {}  # per body
+        bodies = Bodies()  # in pixels, as recorded
         if topic:
             for f in self.files:
                 for joints in self.marker_joints(mcapio.iter_messages(f, {topic}, self.salvage), as_recorded=True):
-                    at = {(b, j): (x, y) for b, j, _, _, x, y, _ in joints}
-                    for b, w in {(b, w) for b, _ in at for w in WRISTS}:
-                        if (b, w) in at and (b, w + 1) in at:
-                            (x0, y0), (x1, y1) = at[b, w], at[b, w + 1]
-                            lengths.setdefault(b, []).append(float(np.hypot(x0 - x1, y0 - y1)))
-        medians = {b: float(np.median(v)) for b, v in lengths.items() if v}
-        if self.cfg.body_id is not None:
-            medians = {b: m for b, m in medians.items() if b == self.cfg.body_id}
+                    bodies.add(joints)
+        medians = {b: bodies.hand_length(b) for b in bodies.rows if self.cfg.body_id in (None, b)}
         if not medians or max(medians.values()) <= 1.0:
             raise RecordingError(f"{self.path}: no depth, and no hand (wrist and knuckle) in its skeleton to give the "
                                  "image plane a scale; import the video with --hands mediapipe, or record depth")

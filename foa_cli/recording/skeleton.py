@@ -86,8 +86,10 @@ class Bodies:
             body = body_id
         else:
             # In the image plane there is no range: the nearest body is the one whose hands look largest.
-            nearness = self._hand_size_rank if rec.image_plane else self._median_range
-            body = min(self.rows, key=lambda b: (nearness(b), b))
+            if rec.image_plane:
+                body = min(self.rows, key=lambda b: (-self.hand_length(b), b))
+            else:
+                body = min(self.rows, key=lambda b: (self._median_range(b), b))
         cache: dict[Any, Any] = {}
         stamps = self.stamps[body]
         joints = np.stack([self.env_row(rec, tf, body, s, cache) for s in stamps])
@@ -98,8 +100,8 @@ class Bodies:
         xyz = xyz[np.all(np.isfinite(xyz), axis=1)]
         return float(np.median(np.sqrt((xyz * xyz).sum(axis=1)))) if len(xyz) else np.inf
 
-    def _hand_size_rank(self, body: int) -> float:
-        """Minus the body's median apparent hand length (wrist to hand joint, either side): least for the largest."""
+    def hand_length(self, body: int) -> float:
+        """The body's median hand length (wrist to hand joint, either side, as recorded); 0 without one."""
         sizes = [float(np.linalg.norm(r[w] - r[w + 1])) for _, r in self.rows[body].values() for w in WRISTS]
         sizes = [x for x in sizes if np.isfinite(x)]
-        return -float(np.median(sizes)) if sizes else np.inf
+        return float(np.median(sizes)) if sizes else 0.0

@@ -182,15 +182,12 @@ def _camera_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], se
         if opts.photos:
             paste_photos(colour, cam, buf, d, t)
         log = stamp + int(rng.uniform(25e6, 45e6))
-        if opts.no_depth:  # as foa import writes a video
-            yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", uncalibrated_camera_info(opts.width, opts.height, stamp)
-            topic, msg_type, msg = _colour_msg(colour, stamp, opts)
-            msg["header"]["frame_id"] = IMAGE_PLANE
-            yield log, topic, msg_type, msg
-        else:
-            yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", camera_info(opts.width, opts.height, r["k"], r["d"],
-                                                                                 stamp, "rgb_camera_link")
-            yield log, *_colour_msg(colour, stamp, opts)
+        # --no-depth: as foa import writes a video (an uncalibrated camera in the image plane, no depth)
+        info = (uncalibrated_camera_info(opts.width, opts.height, stamp) if opts.no_depth else
+                camera_info(opts.width, opts.height, r["k"], r["d"], stamp, "rgb_camera_link"))
+        yield log, "/rgb/camera_info", "sensor_msgs/CameraInfo", info
+        yield log, *_colour_msg(colour, stamp, opts, IMAGE_PLANE if opts.no_depth else "rgb_camera_link")
+        if not opts.no_depth:
             yield (log + 2_000_000, "/depth_to_rgb/image_raw", "sensor_msgs/Image",
                    image(stamp + 1_000, "rgb_camera_link", depth, "16UC1"))
         if opts.detections:
@@ -235,12 +232,12 @@ def paste_photos(colour: np.ndarray, cam: Camera, buf: Buffers, d: demo_mod.Demo
         region[:] = (patch[..., :3] * alpha + region * (1 - alpha)).astype(np.uint8)
 
 
-def _colour_msg(colour: np.ndarray, stamp: int, opts: SynthOptions) -> tuple[str, str, dict[str, Any]]:
+def _colour_msg(colour: np.ndarray, stamp: int, opts: SynthOptions, frame_id: str) -> tuple[str, str, dict[str, Any]]:
     if opts.colour_format == "jpeg":
         ok, data = cv2.imencode(".jpg", colour, [cv2.IMWRITE_JPEG_QUALITY, 90])
         return "/rgb/image_raw/compressed", "sensor_msgs/CompressedImage", {
-            "header": header(stamp, "rgb_camera_link"), "format": "jpeg", "data": data.tobytes()}
-    return "/rgb/image_raw", "sensor_msgs/Image", image(stamp, "rgb_camera_link", cv2.cvtColor(colour, cv2.COLOR_BGR2BGRA), "bgra8")
+            "header": header(stamp, frame_id), "format": "jpeg", "data": data.tobytes()}
+    return "/rgb/image_raw", "sensor_msgs/Image", image(stamp, frame_id, cv2.cvtColor(colour, cv2.COLOR_BGR2BGRA), "bgra8")
 
 
 def dynamic_prims(d: demo_mod.Demo, t: float) -> list[Primitive]:

@@ -45,7 +45,8 @@ def stand_ins(target: Target, cfg: SelectConfig) -> list[str]:
 def confused_with(target: Target, target_class: str, cfg: SelectConfig) -> list[str]:
     """The classes the detector mistakes the target for: its class's confusions, and its own name's (an object
     the detector has no class for, as COCO has no can, is named by a synonym and confused with more)."""
-    return sorted(set(cfg.foa.confusions.get(target_class, ())) | set(cfg.foa.confusions.get(target.name, ())))
+    keys = (target_class, target.name, target.name.split()[-1])
+    return sorted({c for key in keys for c in cfg.foa.confusions.get(key, ())})
 
 
 def color_mask(colors: NDArray[np.str_], wanted: Union[str, list[str], tuple[str, ...], None]) -> NDArray[np.bool_]:

@@ -208,8 +208,7 @@ def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, targe
         shape = round_shape(points, level @ np.median(table.cam_xyz[ix], axis=0), middle, cfg.shape)
         if shape is None:
             return TargetVoxel(v, len(ix), median(ix))
-        c = level.T @ np.array(shape.centre_3d)
-        return TargetVoxel(v, len(ix), median(ix), (round(float(c[0]), 4), round(float(c[1]), 4), round(float(c[2]), 4)), shape.kind)
+        return TargetVoxel(v, len(ix), median(ix), rec.reported(level.T @ np.array(shape.centre_3d)), shape.kind)
 
     return Selected(
         key, rec.name, rec.env_frame, str(det_meta["detector"]), target, sel.target_class, int(len(table.frame_stamp_ns)),

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 65d7258d31e79734
+inputs_sha256: 45ca2a7f0a3561bc
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
