@@ -61,6 +61,12 @@ class DetectionError(FoaError):
     exit_code = 6
 
 
+class IncompleteModelError(DetectionError):
+    """A task model of several steps was written, but some steps have no grasp or release."""
+
+    exit_code = 8
+
+
 class ArtifactError(FoaError):
     """An artifact is missing, of another schema version, or unwritable."""
 

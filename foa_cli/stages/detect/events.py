@@ -25,6 +25,9 @@ Beyond the paper:
   grasp's ends (one dwell is never both); of such pairs, the best-evidenced
   wins. Without a pair, the best grasp and the best release stand alone (and
   foa run refuses the task).
+- Several steps (an instruction of several manipulations): each step's
+  candidates over its own object's detections, the pairs assigned jointly,
+  in time order (:func:`choose_sequence`).
 """
 
 from __future__ import annotations
@@ -291,19 +294,77 @@ def _best(group: list[Candidate], cfg: DetectConfig) -> tuple[Candidate, float]:
     return min(strong, key=lambda c: (round(c.hold_distance_m, 4), round(c.distance_m, 4), -round(credibility(c, cfg), 6), c.stamp_ns)), top
 
 
-def choose(cands: list[Candidate], cfg: DetectConfig) -> GraspRelease:
-    """The grasp and release that the evidence supports best, consistently ordered (see module doc)."""
+Scored = tuple[Candidate, float]  # an event (the member standing for a cluster) and its credibility
+
+
+def events(cands: list[Candidate], cfg: DetectConfig) -> tuple[list[Scored], list[Scored]]:
+    """The grasp events and the release events: candidates that share a dwell are one, each with its credibility."""
     grasps = [_best(g, cfg) for g in _clusters([c for c in cands if c.kind == "grasp"])]
     releases = [_best(g, cfg) for g in _clusters([c for c in cands if c.kind == "release"])]
+    return grasps, releases
+
+
+def pairs(grasps: list[Scored], releases: list[Scored], cfg: DetectConfig) -> list[tuple[Scored, Scored]]:
+    """Grasp-release pairs that may be one manipulation: the same hand, and the release's dwell begins after the
+    grasp's ends (one dwell is never both)."""
     overlap_ns = int(round(cfg.pair_overlap_s * 1e9))
-    # The same hand, and the release's dwell begins after the grasp's ends: one dwell is never both.
-    pairs = [(g, r) for g in grasps for r in releases
-             if r[0].hand == g[0].hand and r[0].contact_start_ns >= g[0].contact_end_ns - overlap_ns
-             and r[0].contact_end_ns > g[0].contact_start_ns]
-    if pairs:
-        g, r = max(pairs, key=lambda p: (round(p[0][1] + p[1][1], 6), -p[0][0].distance_m - p[1][0].distance_m))
+    return [(g, r) for g in grasps for r in releases
+            if r[0].hand == g[0].hand and r[0].contact_start_ns >= g[0].contact_end_ns - overlap_ns
+            and r[0].contact_end_ns > g[0].contact_start_ns]
+
+
+def _pair_key(p: tuple[Scored, Scored]) -> tuple[float, float]:
+    return round(p[0][1] + p[1][1], 6), -p[0][0].distance_m - p[1][0].distance_m
+
+
+def choose(cands: list[Candidate], cfg: DetectConfig) -> GraspRelease:
+    """The grasp and release that the evidence supports best, consistently ordered (see module doc)."""
+    grasps, releases = events(cands, cfg)
+    paired = pairs(grasps, releases, cfg)
+    if paired:
+        g, r = max(paired, key=_pair_key)
         return GraspRelease(g[0], r[0], cands)
-    def best(group: list[tuple[Candidate, float]]) -> Optional[Candidate]:
+
+    def best(group: list[Scored]) -> Optional[Candidate]:
         return max(group, key=lambda c: (round(c[1], 6), -c[0].distance_m))[0] if group else None
 
     return GraspRelease(best(grasps), best(releases), cands)
+
+
+def choose_sequence(per_step: list[list[Candidate]], cfg: DetectConfig) -> list[GraspRelease]:
+    """Each step's grasp and release, solved jointly: step k+1's grasp comes after step k's release.
+
+    Of every assignment of one grasp-release pair (or none) to each step, in
+    order, the one that fills the most steps wins, then the one with the most
+    evidence (the sum of the pairs' credibilities, as :func:`choose` weighs
+    one). Greedy choice could give the first step the second's manipulation
+    of the same object; the joint one cannot. One step alone is :func:`choose`.
+    A step left without a consistent pair has neither event.
+    """
+    if len(per_step) == 1:
+        return [choose(per_step[0], cfg)]
+    options = [sorted(pairs(*events(c, cfg), cfg), key=lambda p: (p[0][0].contact_start_ns, p[1][0].contact_end_ns))
+               for c in per_step]
+    overlap_ns = int(round(cfg.pair_overlap_s * 1e9))
+    memo: dict[tuple[int, int], tuple[tuple[int, float, float], list[Optional[tuple[Scored, Scored]]]]] = {}
+
+    def best(k: int, after_ns: int) -> tuple[tuple[int, float, float], list[Optional[tuple[Scored, Scored]]]]:
+        if k == len(options):
+            return (0, 0.0, 0.0), []
+        if (k, after_ns) in memo:
+            return memo[(k, after_ns)]
+        score, rest = best(k + 1, after_ns)
+        result: tuple[tuple[int, float, float], list[Optional[tuple[Scored, Scored]]]] = (score, [None, *rest])
+        for p in options[k]:
+            if p[0][0].contact_start_ns < after_ns - overlap_ns:
+                continue
+            s, r = best(k + 1, p[1][0].contact_end_ns)
+            here = _pair_key(p)
+            total = (s[0] + 1, round(s[1] + here[0], 6), round(s[2] + here[1], 6))
+            if total > result[0]:
+                result = (total, [p, *r])
+        memo[(k, after_ns)] = result
+        return result
+
+    _, chosen = best(0, -(1 << 62))
+    return [GraspRelease(p[0][0], p[1][0], c) if p else GraspRelease(None, None, c) for p, c in zip(chosen, per_step)]

@@ -14,10 +14,10 @@ from foa_cli import __version__, artifacts, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import ArtifactError, DetectionError
 from foa_cli.recording.reader import Recording
-from foa_cli.stages.detect.events import DEFINITION, Candidate, GraspRelease, candidates, choose
+from foa_cli.stages.detect.events import DEFINITION, Candidate, GraspRelease, candidates, choose_sequence
 from foa_cli.stages.detect.locations import Locations, locations
 from foa_cli.stages.parse.parser import Target
-from foa_cli.stages.select.stage import read_selected
+from foa_cli.stages.select.stage import Selected, read_selected
 
 
 def _xyz(v: Any) -> tuple[float, float, float]:
@@ -101,6 +101,26 @@ class CandidateRow:
 
 
 @dataclass(frozen=True)
+class StepEvents:
+    """One step's grasp and release (None where not found), and why it has none (``missing``)."""
+
+    object: Target
+    grasp: Optional[Event]
+    release: Optional[Event]
+    missing: Optional[str] = None
+
+    def to_doc(self) -> dict[str, Any]:
+        return {"object": self.object.to_dict(), "grasp": self.grasp.to_doc() if self.grasp else None,
+                "release": self.release.to_doc() if self.release else None, "missing": self.missing}
+
+    @classmethod
+    def from_doc(cls, d: dict[str, Any]) -> StepEvents:
+        return cls(Target.from_dict(d["object"]), Event.from_doc(d["grasp"]) if d.get("grasp") else None,
+                   Event.from_doc(d["release"]) if d.get("release") else None,
+                   str(d["missing"]) if d.get("missing") is not None else None)
+
+
+@dataclass(frozen=True)
 class Detected:
     """detect.json: the grasp-release FoA's result (paper III-B-3)."""
 
@@ -114,6 +134,7 @@ class Detected:
     release: Optional[Event]
     candidates: tuple[CandidateRow, ...]
     closest_m: Optional[float]  # the nearest any hand tip came to the target
+    steps: tuple[StepEvents, ...] = ()  # every step's events, in the instruction's order (grasp, release: the target's)
     foa_version: str = __version__
 
     def to_doc(self) -> dict[str, Any]:
@@ -121,14 +142,16 @@ class Detected:
                 "frame": self.frame, "target": self.target.to_dict(), "definition": self.definition,
                 "contact_rule": self.contact_rule, "grasp": self.grasp.to_doc() if self.grasp else None,
                 "release": self.release.to_doc() if self.release else None,
-                "candidates": [c.to_doc() for c in self.candidates], "closest_m": self.closest_m}
+                "candidates": [c.to_doc() for c in self.candidates], "closest_m": self.closest_m,
+                "steps": [st.to_doc() for st in self.steps]}
 
     @classmethod
     def from_doc(cls, d: dict[str, Any]) -> Detected:
         return cls(str(d["inputs_sha256"]), str(d["recording"]), str(d["frame"]), Target.from_dict(d["target"]),
                    str(d["definition"]), str(d["contact_rule"]), Event.from_doc(d["grasp"]) if d["grasp"] else None,
                    Event.from_doc(d["release"]) if d["release"] else None,
-                   tuple(CandidateRow.from_doc(c) for c in d["candidates"]), d.get("closest_m"), str(d.get("foa_version", "")))
+                   tuple(CandidateRow.from_doc(c) for c in d["candidates"]), d.get("closest_m"),
+                   tuple(StepEvents.from_doc(st) for st in d.get("steps") or ()), str(d.get("foa_version", "")))
 
 
 def read_detected(folder: Path) -> Detected:
@@ -158,12 +181,18 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
         if artifacts.npz_meta(arrays).get("inputs_sha256") != selected.inputs_sha256:
             raise ArtifactError(f"{folder / artifacts.SELECT_NPZ}: not written with {artifacts.SELECT_JSON} beside it "
                                 "(another run); rerun foa select --force")
-        result, loc, tips = grasp_release(rec, arrays, arrays["target_mask"], cfg)
-        rows = tuple(CandidateRow.of(rec, c, selected.target_class)
-                     for c in sorted(result.candidates, key=lambda c: (c.stamp_ns, c.hand, c.voxel)))
-        detected = Detected(key, rec.name, rec.env_frame, selected.target, DEFINITION, cfg.detect.contact,
+        masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
+        results, loc, tips = grasp_release_steps(rec, arrays, masks, cfg)
+        steps = _step_events(rec, selected, results)
+        # The top level: the first step found whole, else the first whose object is seen (select.json's target).
+        seen = [k for k, st in enumerate(steps) if not (selected.steps and selected.steps[k].missing)] or [0]
+        top = next((k for k in seen if results[k].grasp and results[k].release), seen[0])
+        result = results[top]
+        klass = (selected.steps[top].target_class if selected.steps else None) or selected.target_class
+        rows = tuple(CandidateRow.of(rec, c, klass) for c in sorted(result.candidates, key=lambda c: (c.stamp_ns, c.hand, c.voxel)))
+        detected = Detected(key, rec.name, rec.env_frame, steps[top].object, DEFINITION, cfg.detect.contact,
                             Event.of(rec, result.grasp) if result.grasp else None,
-                            Event.of(rec, result.release) if result.release else None, rows, _closest(loc, tips))
+                            Event.of(rec, result.release) if result.release else None, rows, _closest(loc, tips), steps)
         artifacts.write_json(path, artifacts.DETECT_SCHEMA, detected.to_doc())
         pipeline.record(folder, "detect", key, (artifacts.DETECT_JSON,), _DETECT_DEPS, config_sha256=cfg.digest("recording", "detect"))
     require_events(recording, detected, cfg)
@@ -175,12 +204,41 @@ def grasp_release(rec: Recording, arrays: dict[str, Any], mask: NDArray[np.bool_
     """Eq. 1's candidates over the detections ``mask`` of a detections or select table, and the choice among them;
     with the target's locations and the hand tips. A round shape stands on the vertical, so it is fitted only where
     up is known (Recording.levelling: the world's z, or the IMU's gravity)."""
+    results, loc, tips = grasp_release_steps(rec, arrays, mask[None, :], cfg)
+    return results[0], loc, tips
+
+
+def grasp_release_steps(rec: Recording, arrays: dict[str, Any], masks: NDArray[np.bool_],
+                        cfg: Config) -> tuple[list[GraspRelease], Locations, dict[str, NDArray[np.float64]]]:
+    """:func:`grasp_release` for each step's detections (``masks``: steps x detections), the steps' events
+    assigned jointly in time order (events.choose_sequence); the locations are the first step's with any."""
     skeleton = rec.skeleton()
     tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
-    loc = locations(arrays, mask, cfg.select.measure.voxel_size_m, cfg.detect)
     level = rec.levelling
     shape = cfg.select.shape if level is not None else None
-    return choose(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape, level), cfg.detect), loc, tips
+    per_step, first = [], None
+    for mask in masks:
+        loc = locations(arrays, mask, cfg.select.measure.voxel_size_m, cfg.detect)
+        first = first if first is not None or not mask.any() else loc
+        per_step.append(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape, level)
+                        if mask.any() else [])
+    return choose_sequence(per_step, cfg.detect), first if first is not None else loc, tips
+
+
+def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease]) -> tuple[StepEvents, ...]:
+    """Each step's events as detect.json lists them, with why a step has none."""
+    out = []
+    for k, result in enumerate(results):
+        st = selected.steps[k] if k < len(selected.steps) else None
+        obj = st.object if st is not None else selected.target
+        missing = st.missing if st is not None else None
+        if missing is None and not (result.grasp and result.release):
+            lacking = " and ".join(n for n, e in (("grasp", result.grasp), ("release", result.release)) if not e)
+            missing = (f"no {lacking} found among {len(result.candidates)} candidates" if len(results) == 1 or not result.candidates
+                       or result.grasp or result.release else "no grasp and release in order with the other steps'")
+        out.append(StepEvents(obj, Event.of(rec, result.grasp) if result.grasp else None,
+                              Event.of(rec, result.release) if result.release else None, missing))
+    return tuple(out)
 
 
 def _closest(loc: Locations, tips: dict[str, Any]) -> Optional[float]:

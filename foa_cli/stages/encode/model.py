@@ -11,7 +11,7 @@ import numpy as np
 from foa_cli import __version__
 from foa_cli.config import EncodeConfig
 from foa_cli.geometry import Array
-from foa_cli.stages.detect.stage import Detected, Event
+from foa_cli.stages.detect.stage import Detected, Event, StepEvents
 from foa_cli.stages.encode.templates import position_parameters
 from foa_cli.stages.parse.parser import ParseResult, Target
 
@@ -102,20 +102,30 @@ def task_list(parsed: ParseResult) -> list[Task]:
     return [Task(st.type, st.verbs, st.object) for st in parsed.steps]
 
 
-def encode(parsed: ParseResult, detected: Detected, grasp: Event, release: Event, hand_path: Array, cfg: EncodeConfig,
+def step_events(detected: Detected) -> tuple[StepEvents, ...]:
+    """The steps' events of detect.json; one written before steps were: its grasp and release, the target's."""
+    return detected.steps or (StepEvents(detected.target, detected.grasp, detected.release),)
+
+
+def encode(parsed: ParseResult, detected: Detected, paths: dict[int, Array], cfg: EncodeConfig,
            inputs_sha256: str, plane_scale: Optional[float] = None) -> TaskModel:
-    """The task model: the parse's steps as tasks; the first task on the target is filled with the
-    grasp-release FoA and the hand's path between grasp and release (env frame, m). With ``plane_scale`` (an
-    image-plane recording's metres per pixel) every position, the path and the waypoint spacing are in pixels."""
+    """The task model: the parse's steps as tasks, each filled with its step's grasp-release FoA and the hand's
+    path between grasp and release (``paths`` by step index, env frame, m); a step without both stays unfilled.
+    With ``plane_scale`` (an image-plane recording's metres per pixel) every position, the path and the waypoint
+    spacing are in pixels."""
     spacing, units = cfg.waypoint_spacing_m, "m"
     if plane_scale is not None:  # (the events are in pixels already: detect.json's)
-        hand_path = np.column_stack([hand_path[:, :2] / plane_scale, np.zeros(len(hand_path))])
+        paths = {k: np.column_stack([p[:, :2] / plane_scale, np.zeros(len(p))]) for k, p in paths.items()}
         spacing, units = spacing / plane_scale, "px"
+    events = step_events(detected)
     tasks: list[Task] = []
-    for task in task_list(parsed):
-        if task.object is not None and task.object.name == detected.target.name and not any(t.grasp for t in tasks):
-            task = dataclasses.replace(task, hand=grasp.hand, grasp=Where.of(grasp), release=Where.of(release),
-                                       parameters=position_parameters(task.type, hand_path, spacing))
+    for k, task in enumerate(task_list(parsed)):
+        st = events[k] if k < len(events) and detected.steps else None
+        if st is None and not detected.steps and task.object is not None and task.object.name == detected.target.name \
+                and not any(t.grasp for t in tasks):
+            st, k = events[0], 0  # detect.json of one target: its first task
+        if st is not None and st.grasp is not None and st.release is not None and k in paths:
+            task = dataclasses.replace(task, hand=st.grasp.hand, grasp=Where.of(st.grasp), release=Where.of(st.release),
+                                       parameters=position_parameters(task.type, paths[k], spacing))
         tasks.append(task)
     return TaskModel(inputs_sha256, detected.recording, parsed.text, detected.frame, tuple(tasks), units=units)
-

@@ -10,9 +10,10 @@ import yaml
 
 from foa_cli import artifacts, pipeline
 from foa_cli.config import Config
-from foa_cli.errors import ArtifactError
-from foa_cli.stages.detect.stage import read_detected, require_events
-from foa_cli.stages.encode.model import TaskModel, encode
+from foa_cli.errors import ArtifactError, IncompleteModelError
+from foa_cli.geometry import Array
+from foa_cli.stages.detect.stage import Detected, read_detected, require_events
+from foa_cli.stages.encode.model import TaskModel, encode, step_events
 from foa_cli.stages.parse.stage import read_parsed
 
 _ENCODE_DEPS = (artifacts.PARSE_JSON, artifacts.DETECT_JSON)
@@ -24,20 +25,35 @@ def encode_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
     folder = artifacts.stage_dir(out, rec.name)
     parsed = read_parsed(folder)
     detected = read_detected(folder)
-    grasp, release = require_events(recording, detected, cfg)
+    require_events(recording, detected, cfg)
     key = artifacts.digest("encode", detected.inputs_sha256, parsed.inputs_sha256, dataclasses.asdict(cfg.encode))
     path = folder / artifacts.TASK_MODEL_YAML
     if pipeline.fresh(folder, "encode", key, force, _ENCODE_DEPS):
-        return _read_yaml(path)
-    skeleton = rec.skeleton()
-    joint = cfg.recording.handtip_left if grasp.hand == "left" else cfg.recording.handtip_right
-    span = (skeleton.stamps_ns >= grasp.stamp_ns) & (skeleton.stamps_ns <= release.stamp_ns)
-    model = encode(parsed.result, detected, grasp, release, skeleton.joint(joint)[span], cfg.encode, key,
-                   rec.plane_scale if rec.image_plane else None)
-    doc = model.to_doc(artifacts.TASK_MODEL_SCHEMA)
-    artifacts.write_atomic(path, yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=120).encode())
-    pipeline.record(folder, "encode", key, (artifacts.TASK_MODEL_YAML,), _ENCODE_DEPS, config_sha256=cfg.digest("recording", "encode"))
+        model = _read_yaml(path)
+    else:
+        skeleton = rec.skeleton()
+        paths: dict[int, Array] = {}
+        for k, st in enumerate(step_events(detected)):
+            if st.grasp is not None and st.release is not None:
+                joint = cfg.recording.handtip_left if st.grasp.hand == "left" else cfg.recording.handtip_right
+                span = (skeleton.stamps_ns >= st.grasp.stamp_ns) & (skeleton.stamps_ns <= st.release.stamp_ns)
+                paths[k] = skeleton.joint(joint)[span]
+        model = encode(parsed.result, detected, paths, cfg.encode, key, rec.plane_scale if rec.image_plane else None)
+        doc = model.to_doc(artifacts.TASK_MODEL_SCHEMA)
+        artifacts.write_atomic(path, yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=120).encode())
+        pipeline.record(folder, "encode", key, (artifacts.TASK_MODEL_YAML,), _ENCODE_DEPS, config_sha256=cfg.digest("recording", "encode"))
+    require_complete(recording, detected, path)
     return model
+
+
+def require_complete(recording: Path, detected: Detected, path: Path) -> None:
+    """IncompleteModelError, naming each step without a grasp and release, when the model has several steps."""
+    steps = detected.steps
+    lacking = [(k, st) for k, st in enumerate(steps) if st.grasp is None or st.release is None]
+    if len(steps) > 1 and lacking:
+        said = "; ".join(f"step {k + 1} ({st.object.name}): {st.missing or 'no grasp or release'}" for k, st in lacking)
+        raise IncompleteModelError(f"{recording}: {len(lacking)} of {len(steps)} steps not found ({said}); "
+                                   f"{path} has the other steps, unfilled ones without grasp and release")
 
 
 def _read_yaml(path: Path) -> TaskModel:

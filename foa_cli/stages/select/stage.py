@@ -31,14 +31,15 @@ def detections_key(rec: Recording, cfg: Config, detector: str, classes: Optional
 
 
 def measured_detections(rec: Recording, cfg: Config, detector: Optional[str], out: Path, force: bool,
-                        progress: Progress = None, target: Optional[Target] = None) -> tuple[DetectionTable, dict[str, Any], str]:
+                        progress: Progress = None, targets: tuple[Target, ...] = ()) -> tuple[DetectionTable, dict[str, Any], str]:
     """detections.npz: every detection, measured, cached by recording, detector and which classes have 3D.
 
-    With a ``target`` and ``select.measure.points_for: target``, only the classes it may be get their 3D points;
-    a cached table with every detection's 3D serves any target.
+    With ``targets`` (every step's object) and ``select.measure.points_for: target``, only the classes they may be
+    get their 3D points; a cached table with every detection's 3D serves any target.
     """
     name = detectors.resolve(detector or cfg.select.measure.detector, rec)
-    classes = target_classes(target, cfg.select) if target is not None and cfg.select.measure.points_for == "target" else None
+    classes = (frozenset().union(*(target_classes(t, cfg.select) for t in targets))
+               if targets and cfg.select.measure.points_for == "target" else None)
     folder = artifacts.stage_dir(out, rec.name)
     path = folder / artifacts.DETECTIONS_NPZ
     for key in dict.fromkeys((detections_key(rec, cfg, name), detections_key(rec, cfg, name, classes))):
@@ -81,6 +82,34 @@ class TargetVoxel:
 
 
 @dataclass(frozen=True)
+class SelectedStep:
+    """One step's object as select found it: its detector class, its detections by name and by colour too; or,
+    when no frame shows it, why (``missing``)."""
+
+    object: Target
+    target_class: Optional[str]
+    name_foa: int
+    attribute_foa: int
+    missing: Optional[str] = None
+
+    def to_doc(self) -> dict[str, Any]:
+        return {"object": self.object.to_dict(), "target_class": self.target_class, "name_foa": self.name_foa,
+                "attribute_foa": self.attribute_foa, "missing": self.missing}
+
+    @classmethod
+    def from_doc(cls, doc: dict[str, Any]) -> SelectedStep:
+        klass, missing = doc.get("target_class"), doc.get("missing")
+        return cls(Target.from_dict(doc["object"]), str(klass) if klass is not None else None, int(doc["name_foa"]),
+                   int(doc["attribute_foa"]), str(missing) if missing is not None else None)
+
+    @classmethod
+    def of(cls, obj: Target, sel: Optional[Selection], err: Optional[NoTargetError]) -> SelectedStep:
+        if sel is None:
+            return cls(obj, None, 0, 0, str(err) if err else "not seen")
+        return cls(obj, sel.target_class, int(sel.name_mask.sum()), int(sel.target_mask.sum()))
+
+
+@dataclass(frozen=True)
 class Selected:
     """select.json: the target-object-location FoA's summary (its per-detection masks are in select.npz)."""
 
@@ -99,6 +128,7 @@ class Selected:
     voxels: tuple[TargetVoxel, ...]
     dropped: dict[str, int]
     undecodable: dict[str, int]
+    steps: tuple[SelectedStep, ...] = ()  # every step's object, in order (the target is the first one seen)
     foa_version: str = __version__
 
     def to_doc(self) -> dict[str, Any]:
@@ -107,7 +137,8 @@ class Selected:
                 "target_class": self.target_class, "frames": self.frames, "detections": self.detections,
                 "classes": dict(self.classes), "name_foa": self.name_foa, "attribute_foa": self.attribute_foa,
                 "weak_counted": self.weak_counted, "voxels": [v.to_doc() for v in self.voxels],
-                "dropped": dict(self.dropped), "undecodable": dict(self.undecodable)}
+                "dropped": dict(self.dropped), "undecodable": dict(self.undecodable),
+                "steps": [st.to_doc() for st in self.steps]}
 
     @classmethod
     def from_doc(cls, doc: dict[str, Any]) -> Selected:
@@ -115,7 +146,8 @@ class Selected:
                    Target.from_dict(doc["target"]), str(doc["target_class"]), int(doc["frames"]), int(doc["detections"]),
                    dict(doc["classes"]), int(doc["name_foa"]), int(doc["attribute_foa"]), int(doc["weak_counted"]),
                    tuple(TargetVoxel.from_doc(v) for v in doc["voxels"]), dict(doc.get("dropped") or {}),
-                   dict(doc.get("undecodable") or {}), str(doc.get("foa_version", "")))
+                   dict(doc.get("undecodable") or {}), tuple(SelectedStep.from_doc(st) for st in doc.get("steps") or ()),
+                   str(doc.get("foa_version", "")))
 
 
 def read_selected(folder: Path) -> Selected:
@@ -129,12 +161,17 @@ def read_selected(folder: Path) -> Selected:
 
 def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional[str] = None, force: bool = False,
                      progress: Progress = None) -> Selected:
-    """select.npz and select.json: the target-object-location FoA (paper III-B-2)."""
+    """select.npz and select.json: the target-object-location FoA (paper III-B-2), for every step's object.
+
+    The first step whose object is seen is the target that select.json's top level describes; each step's own
+    detections are select.npz's ``step_mask`` rows. A step whose object no frame shows is listed with why, and the
+    others go on; NoTargetError when no step's object is seen.
+    """
     rec = pipeline.shared_recording(recording, cfg)
     parsed = read_parsed(artifacts.stage_dir(out, rec.name))
-    target = _target_of(rec, parsed)
+    objects = step_objects(rec, parsed)
     pipeline.note_source(rec, out)
-    table, det_meta, det_key = measured_detections(rec, cfg, detector, out, force, progress, target)
+    table, det_meta, det_key = measured_detections(rec, cfg, detector, out, force, progress, tuple(objects))
     det_name = det_meta["detector"]
     key = artifacts.digest("select", det_key, parsed.inputs_sha256, dataclasses.asdict(cfg.select))
     folder = artifacts.stage_dir(out, rec.name)
@@ -142,20 +179,48 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
     if pipeline.fresh(folder, "select", key, force, _SELECT_DEPS):
         return read_selected(folder)
     classes = detectors.kind(det_name).classes(rec, cfg)
-    target_class = match_class(target, classes, cfg.select.foa.synonyms)
-    if target_class is None:
-        raise NoTargetError(f"{recording}: the detector ({det_name}) has no class for {target.name!r}; "
-                            f"add a synonym with --set select.foa.synonyms.{target.name.replace(' ', '_')}=CLASS (classes: {', '.join(classes[:30])})")
-    sel = select_target(table, target, target_class, cfg.select)
-    _require_target(recording, target, target_class, table, sel)
-    selected = _select_summary(rec, table, sel, target, det_meta, key, cfg.select)
+    found: dict[str, tuple[Optional[Selection], Optional[NoTargetError]]] = {}
+    for obj in objects:
+        said = json.dumps(obj.to_dict(), sort_keys=True)
+        if said not in found:
+            try:
+                found[said] = (_selection(recording, obj, classes, table, det_name, cfg.select), None)
+            except NoTargetError as err:
+                found[said] = (None, err)
+    per_step = [found[json.dumps(obj.to_dict(), sort_keys=True)] for obj in objects]
+    first = next((k for k, (sel, _) in enumerate(per_step) if sel is not None), None)
+    if first is None:
+        raise per_step[0][1] or NoTargetError(f"{recording}: no step's object is seen")
+    target, sel = objects[first], per_step[first][0]
+    assert sel is not None
+    steps = tuple(SelectedStep.of(obj, s, err) for obj, (s, err) in zip(objects, per_step))
+    selected = _select_summary(rec, table, sel, target, det_meta, key, cfg.select, steps)
+    empty = np.zeros(len(table.stamp_ns), bool)
+    step_mask = np.stack([s.target_mask if s is not None else empty for s, _ in per_step]).reshape(len(objects), -1)
     arrays = {**table.arrays(), "t": rec.t(table.stamp_ns), "voxel": sel.voxel, "name_mask": sel.name_mask,
-              "color_mask": sel.color_mask, "target_mask": sel.target_mask, "kept": sel.kept,
+              "color_mask": sel.color_mask, "target_mask": sel.target_mask, "kept": sel.kept, "step_mask": step_mask,
               "meta": np.array(json.dumps({"schema": artifacts.SELECT_SCHEMA, "foa_version": __version__, "inputs_sha256": key}))}
     artifacts.write_npz(folder / artifacts.SELECT_NPZ, arrays)
     artifacts.write_json(path, artifacts.SELECT_SCHEMA, selected.to_doc())
     pipeline.record(folder, "select", key, (artifacts.SELECT_JSON, artifacts.SELECT_NPZ), _SELECT_DEPS, config_sha256=cfg.digest("recording", "select"))
     return selected
+
+
+def step_objects(rec: Recording, parsed: Parsed) -> list[Target]:
+    """Each step's object, in the order the instruction says them (the target alone, without steps)."""
+    target = _target_of(rec, parsed)
+    return [st.object for st in parsed.result.steps] or [target]
+
+
+def _selection(recording: Path, target: Target, classes: list[str], table: DetectionTable, det_name: str,
+               cfg: SelectConfig) -> Selection:
+    target_class = match_class(target, classes, cfg.foa.synonyms)
+    if target_class is None:
+        raise NoTargetError(f"{recording}: the detector ({det_name}) has no class for {target.name!r}; "
+                            f"add a synonym with --set select.foa.synonyms.{target.name.replace(' ', '_')}=CLASS (classes: {', '.join(classes[:30])})")
+    sel = select_target(table, target, target_class, cfg)
+    _require_target(recording, target, target_class, table, sel)
+    return sel
 
 
 def _target_of(rec: Recording, parsed: Parsed) -> Target:
@@ -178,7 +243,7 @@ def _require_target(recording: Path, target: Target, klass: str, table: Detectio
 
 
 def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, target: Target, det_meta: dict[str, Any], key: str,
-                    cfg: SelectConfig) -> Selected:
+                    cfg: SelectConfig, steps: tuple[SelectedStep, ...]) -> Selected:
     voxels: dict[tuple[int, int, int], list[int]] = {}
     for i in np.flatnonzero(sel.target_mask):
         v = sel.voxel[i]
@@ -215,7 +280,7 @@ def _select_summary(rec: Recording, table: DetectionTable, sel: Selection, targe
         int(sel.kept.sum()), dict(sorted(Counter(table.class_id[sel.kept].tolist()).items())), int(sel.name_mask.sum()),
         int(sel.target_mask.sum()), int((sel.target_mask & (table.score < cfg.foa.min_score)).sum()),
         tuple(located(v, ix) for v, ix in sorted(voxels.items())),
-        dict(det_meta.get("dropped", {})), dict(det_meta.get("undecodable", {})))
+        dict(det_meta.get("dropped", {})), dict(det_meta.get("undecodable", {})), steps)
 
 
 def _digest(cfg: Config, part: str) -> str:
