@@ -84,6 +84,7 @@ class Condition(str, Enum):
     spatial = "spatial"
     temporal = "temporal"
     both = "both"
+    moved = "moved"  # the demonstrator first moves an object the instruction does not name (part of both too)
 
 
 class ColourFormat(str, Enum):
@@ -109,6 +110,7 @@ def synth_cmd(
     photos: bool = typer.Option(False, "--photos", help="For ssd-coco: cups, apples and oranges from real photographs, camera nearer; in the open scenario a drawn fridge."),
     duration: float = typer.Option(0.0, "--duration", help="Seconds; a longer recording goes on with idle gestures after the task."),
     no_depth: bool = typer.Option(False, "--no-depth", help="As a plain video: no depth, no TF, the joints in pixels (the image plane)."),
+    steps: int = typer.Option(1, "--steps", min=1, max=3, help="Manipulations said and shown: the scenario's, then pick-places of other objects."),
     jobs: int = typer.Option(1, "--jobs", "-j", min=1, help="Recordings synthesized in parallel (--dataset)."),
     conditions: Optional[list[Condition]] = typer.Option(None, "--only", help="Only this condition (--dataset; repeatable)."),
     scenarios: Optional[list[Scenario]] = typer.Option(None, "--only-scenario", help="Only this scenario (--dataset; repeatable)."),
@@ -118,7 +120,7 @@ def synth_cmd(
     """Write simulated demonstrations with their ground truth beside them."""
     from foa_cli.synth.record import SynthOptions, synthesize
 
-    opts = SynthOptions(width, height, rate, skeleton_hz, colour.value, detections, transcript, photos, duration, no_depth)
+    opts = SynthOptions(width, height, rate, skeleton_hz, colour.value, detections, transcript, photos, duration, no_depth, steps)
     if fmt not in ("mcap", "k4a-mkv"):
         raise UsageError(f"foa synth: unknown --format {fmt!r}; use mcap or k4a-mkv")
     suffix = ".mcap" if fmt == "mcap" else ".mkv"

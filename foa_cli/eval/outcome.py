@@ -21,7 +21,7 @@ from foa_cli.config import Config
 from foa_cli.recording.reader import Recording
 from foa_cli.stages.detect.stage import grasp_release
 
-CONDITIONS = ("clean", "spatial", "temporal", "both")
+CONDITIONS = ("clean", "spatial", "temporal", "both", "moved")
 
 
 @dataclass(frozen=True)

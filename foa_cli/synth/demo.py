@@ -7,8 +7,8 @@ camera, facing it, so their right hand appears on the image's left.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Optional
+from dataclasses import dataclass, field
+from typing import Any, Optional
 
 import numpy as np
 
@@ -16,6 +16,7 @@ from foa_cli.geometry import Array, rotation_about
 from foa_cli.synth.motion import Kinematics, Track, body_joints
 from foa_cli.synth.scene import (
     APPLIANCES,
+    COLOURS_BGR,
     DRAWN_APPLIANCES,
     HANDLE_RADIUS,
     KINDS,
@@ -39,6 +40,19 @@ TOUCH_M = 1e-4  # the true fingertip touches a surface within this
 
 
 @dataclass
+class Move:
+    """An object the demonstrator takes up and puts elsewhere besides the first step's: a later step of the
+    instruction (``said``), or a distractor that it does not name, moved before the first step."""
+
+    obj: SceneObject
+    carry: Track  # the object's centre during contact
+    hand: str
+    said: bool
+    grasp_t: float = 0.0
+    release_t: float = 0.0
+
+
+@dataclass
 class Demo:
     """A scripted demonstration and its ground truth."""
 
@@ -59,12 +73,21 @@ class Demo:
     kinematics: Kinematics
     bystander: Optional[Array] = None
     wall: tuple[int, int, int] = WALL
+    moves: list[Move] = field(default_factory=list)  # the later steps and the moved distractors, in time order
+    message_times: Optional[list[float]] = None  # when each message of the instruction is said (None: 0.3 s, then before the grasp)
 
     def object_centre(self, obj: SceneObject, t: float) -> Array:
-        """Where an object's centre is at ``t``: the target moves with the hand."""
-        if obj is not self.target or t <= self.carry.times[0]:
-            return obj.centre
-        return self.carry.at(t)
+        """Where an object's centre is at ``t``: the target, and every object moved, move with the hand."""
+        if obj is self.target:
+            return obj.centre if t <= self.carry.times[0] else self.carry.at(t)
+        for m in self.moves:
+            if obj is m.obj:
+                return obj.centre if t <= m.carry.times[0] else m.carry.at(t)
+        return obj.centre
+
+    def moved(self, obj: SceneObject) -> bool:
+        """Whether the object moves in the demonstration (the target, a later step's, a distractor)."""
+        return obj is self.target or any(obj is m.obj for m in self.moves)
 
     def door_angle(self, t: float) -> float:
         if self.appliance is None or t <= self.carry.times[0]:
@@ -75,8 +98,11 @@ class Demo:
         """Signed distance (m) of a point from the manipulated surface at ``t``: the target, or the handle."""
         if self.appliance is not None:
             return float(np.linalg.norm(p - self.appliance.handle(self.door_angle(t)))) - HANDLE_RADIUS
-        obj = self.target
-        assert obj is not None
+        assert self.target is not None
+        return self.object_distance(self.target, p, t)
+
+    def object_distance(self, obj: SceneObject, p: Array, t: float) -> float:
+        """Signed distance (m) of a point from an object's surface at ``t``."""
         c = self.object_centre(obj, t)
         if obj.shape == "sphere":
             return float(np.linalg.norm(p - c)) - obj.size[0]
@@ -98,12 +124,15 @@ def _other(side: str) -> str:
 
 
 def build(scenario: str, condition: str, seed: int, photos: bool = False, duration: float = 0.0,
-          skeleton_hz: float = 0.0) -> Demo:
+          skeleton_hz: float = 0.0, steps: int = 1) -> Demo:
     """The scripted demonstration for one scenario, condition and seed.
 
     With ``duration`` longer than the script, the demonstrator goes on
     gesturing near their body (never near the objects) until then, as in a
-    long recording where one manipulation is shown.
+    long recording where one manipulation is shown. With ``steps`` > 1 the
+    scenario's manipulation is followed by pick-places of other objects, each
+    said in the instruction; in the ``moved`` condition (and ``both``) the
+    demonstrator first moves an object that the instruction does not name.
     """
     kinds = PHOTO_KINDS if photos else KINDS
     camera_x = 0.45 if photos and scenario == "pick-place" else 0.0  # where record.rig puts the head camera
@@ -112,6 +141,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
     kin = Kinematics.draw(np.random.default_rng([*stream, 77]), skeleton_hz, 0.04 if scenario == "pick-place" else 0.035)
     spatial = condition in ("spatial", "both")
     temporal = condition in ("temporal", "both")
+    moved = condition in ("moved", "both")
     hand = str(rng.choice(["left", "right"]))
     if scenario == "pick-place":
         objects, target = pick_place_scene(rng, spatial, kinds, camera_x)
@@ -151,7 +181,16 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         person = np.array([1.6, handle[1] + (0.45 if hand == "left" else 0.2), 0.0])
         contact = handle
         instruction = [str(rng.choice(["Open the {}.", "Could you open the {}?", "Now I open the {}"])).format(spoken)]
-    demo = _script(rng, kin, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x)
+    # Drawn from a stream of their own, so a recording without them is the same as before they were.
+    mrng = np.random.default_rng([*stream, steps, 99])
+    area = (np.array([0.72, -0.5, TABLE_Z]), np.array([1.18, 0.5, TABLE_Z])) if appliance is None else \
+        (np.array([0.72, 0.1, TABLE_Z]), np.array([1.1, 0.5, TABLE_Z]))  # clear of the open door
+    distractor = _distractor(mrng, objects, target, kinds, area, camera_x) if moved else None
+    later = [_another(mrng, objects, target, kinds, area, camera_x) for _ in range(steps - 1)]
+    demo = _script(rng, kin, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x,
+                   mrng, distractor, later, area)
+    if later:
+        _say_steps(mrng, demo, kinds)
     if appliance is not None and appliance.drawn:
         demo.wall = KITCHEN_WALL
     if duration > demo.duration:
@@ -176,12 +215,14 @@ HANDS_ = ("left", "right")
 
 
 def hash_condition(condition: str) -> int:
-    return {"clean": 0, "spatial": 1, "temporal": 2, "both": 3}[condition]
+    return {"clean": 0, "spatial": 1, "temporal": 2, "both": 3, "moved": 4}[condition]
 
 
 def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition: str, instruction: list[str], person: Array,
             hand: str, objects: list[SceneObject], target: Optional[SceneObject], appliance: Optional[Appliance],
-            centre: Array, temporal: bool, camera_x: float) -> Demo:
+            centre: Array, temporal: bool, camera_x: float, mrng: Optional[np.random.Generator] = None,
+            distractor: Optional[SceneObject] = None, later: Optional[list[SceneObject]] = None,
+            area: Optional[tuple[Array, Array]] = None) -> Demo:
     """The hands' tracks. ``centre`` is the target's centre or the handle's; the hand meets its surface."""
     tracks = {side: Track() for side in ("left", "right")}
     for side in tracks:
@@ -212,6 +253,12 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
         main.key(t, _rest(person, hand))
         t += rng.uniform(0.2, 0.5)
         main.key(t, _rest(person, hand))
+    moves: list[Move] = []
+    taken: list[Array] = []  # where moved objects were put
+    if distractor is not None and mrng is not None and area is not None:
+        # First the demonstrator moves an object the instruction does not name (the blue cup set aside).
+        t, m = _move_object(mrng, kin, main, t, person, hand, distractor, objects, area, camera_x, False, taken)
+        moves.append(m)
     reach_from = t
     t += rng.uniform(1.0, 1.4)  # one smooth reach over the table, decelerating into the grip
     main.key(t, grip, arc=float(rng.uniform(0.06, 0.12)))
@@ -247,6 +294,14 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     main.key(t, main.points[-1] + 0.14 * away + np.array([0, 0, 0.12]))
     t += rng.uniform(0.6, 0.9)
     main.key(t, _rest(person, hand))
+    if target is not None:
+        taken.append(carry.points[-1] * np.array([1, 1, 0]) + np.array([0, 0, TABLE_Z]))
+    for obj in later or ():
+        assert mrng is not None and area is not None
+        t += float(mrng.uniform(0.2, 0.6))
+        main.key(t, _rest(person, hand))
+        t, m = _move_object(mrng, kin, main, t, person, hand, obj, objects, area, camera_x, True, taken)
+        moves.append(m)
     if temporal:
         # Gestures after the release: the manipulating hand waves above the table.
         wave = _rest(person, hand) + np.array([-0.25, 0, 0.35])
@@ -269,20 +324,121 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     shirt = SHIRTS[int(rng.integers(len(SHIRTS)))]
     bystander = np.array([2.6, float(rng.uniform(-1.0, 1.0)), 0.0]) if temporal else None
     demo = Demo(scenario, condition, instruction, t, person, tracks, objects, target, appliance, hand,
-                0.0, 0.0, carry, shirt, kin, bystander)
+                0.0, 0.0, carry, shirt, kin, bystander, moves=moves)
     demo.grasp_t, demo.release_t = _contact_span(demo, reach_from, rest_t)
+    for m in moves:
+        m.grasp_t, m.release_t = _contact_span(demo, m.carry.times[0] - 2.2, m.carry.times[-1], m)
     return demo
 
 
-def _contact_span(d: Demo, reach_from: float, rest_t: float) -> tuple[float, float]:
-    """The truth: the first moment the fingertip touches the surface, and the last (on a 1 ms grid).
+def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: float, person: Array, hand: str,
+                 obj: SceneObject, objects: list[SceneObject], area: tuple[Array, Array], camera_x: float,
+                 said: bool, taken: list[Array]) -> tuple[float, Move]:
+    """The hand reaches ``obj``, carries it to a free spot in ``area`` and goes back to rest; the time after."""
+    rest = _rest(person, hand)
+    u = obj.centre - rest
+    u[2] = 0.0
+    u = u / np.linalg.norm(u)
+    grip = obj.centre - u * obj.size[0] + u * kin.overshoot_m
+    t += rng.uniform(1.0, 1.4)
+    track.key(t, grip, arc=float(rng.uniform(0.06, 0.12)))
+    t += float(rng.uniform(0.1, 0.6))
+    track.key(t, grip)
+    carry = Track()
+    carry.key(t, obj.centre)
+    dest = placed_visibly(rng, [o for o in objects if o is not obj], area[0], area[1], 0.2, camera_x, taken)
+    dest_centre = dest + obj.centre - np.array([obj.position[0], obj.position[1], TABLE_Z])
+    lift = float(rng.uniform(0.12, 0.2))
+    t += rng.uniform(1.3, 1.9)
+    carry.key(t, dest_centre, arc=lift)
+    track.key(t, dest_centre + grip - obj.centre, arc=lift)
+    t += float(rng.uniform(0.1, 0.6))
+    track.key(t, track.points[-1])
+    away = -u
+    t += rng.uniform(0.4, 0.6)
+    track.key(t, track.points[-1] + 0.14 * away + np.array([0, 0, 0.12]))
+    t += rng.uniform(0.6, 0.9)
+    track.key(t, rest)
+    taken.append(dest)  # where it now stands: a later object is not put there
+    return float(t), Move(obj, carry, hand, said)
+
+
+def _new_object(rng: np.random.Generator, objects: list[SceneObject], target: Optional[SceneObject], klass: str, colour: str,
+                kinds: dict[str, Any], area: tuple[Array, Array], camera_x: float) -> SceneObject:
+    shape, size, _, _ = kinds[klass]
+    p = placed_visibly(rng, objects, area[0], area[1], 0.16, camera_x)
+    obj = SceneObject(max((o.ident for o in objects), default=1) + 1, klass, colour, shape, size,
+                      p + (np.array([0, 0, size[0]]) if shape == "sphere" else 0))
+    objects.append(obj)
+    return obj
+
+
+def _another(rng: np.random.Generator, objects: list[SceneObject], target: Optional[SceneObject], kinds: dict[str, Any],
+             area: tuple[Array, Array], camera_x: float) -> SceneObject:
+    """A later step's object: of a class that nothing else in the scene is, so that its name singles it out (else
+    in a colour of its class that nothing else has, and says)."""
+    present = {o.class_id for o in objects}
+    free = [k for k in kinds if k not in present]
+    if free:
+        klass = str(rng.choice(free))
+        colour = str(rng.choice(kinds[klass][2]))
+    else:
+        klass = str(rng.choice([k for k in kinds if set(kinds[k][2]) & set(COLOURS_BGR)]))
+        taken = {o.colour for o in objects if o.class_id == klass}
+        colour = str(rng.choice([c for c in kinds[klass][2] if c in COLOURS_BGR and c not in taken] or
+                                [c for c in COLOURS_BGR if c not in taken]))
+    return _new_object(rng, objects, target, klass, colour, kinds, area, camera_x)
+
+
+def _distractor(rng: np.random.Generator, objects: list[SceneObject], target: Optional[SceneObject], kinds: dict[str, Any],
+                area: tuple[Array, Array], camera_x: float) -> SceneObject:
+    """The object moved but never named: the target's twin (its class, another colour) where the scene has one or
+    the target's colour can be said; else another class."""
+    if target is not None:
+        twin = next((o for o in objects if o is not target and o.class_id == target.class_id), None)
+        if twin is not None:
+            return twin
+        if target.colour in COLOURS_BGR:
+            colours = [c for c in kinds[target.class_id][2] if c != target.colour] or [c for c in COLOURS_BGR if c != target.colour]
+            return _new_object(rng, objects, target, target.class_id, str(rng.choice(colours)), kinds, area, camera_x)
+    others = [k for k in kinds if target is None or k != target.class_id]
+    klass = str(rng.choice(others))
+    return _new_object(rng, objects, target, klass, str(rng.choice(kinds[klass][2])), kinds, area, camera_x)
+
+
+def _say_steps(rng: np.random.Generator, demo: Demo, kinds: dict[str, Any]) -> None:
+    """The later steps' words: each as its own messages said as the step begins, or the whole instruction as one
+    message at the start (drawn)."""
+    messages = list(demo.instruction)
+    times = [0.3, max(demo.grasp_t - 0.2, 0.6)][:len(messages)]
+    for m in (m for m in demo.moves if m.said):
+        name = str(rng.choice(kinds[m.obj.class_id][3]))
+        colour = f"{m.obj.colour} " if m.obj.colour in COLOURS_BGR else ""
+        first = str(rng.choice(["Then pick up the {}", "Next, grab the {}.", "After that I take the {}"]))
+        second = str(rng.choice(["and put it over there.", "Put it down here.", "And place it on the other side."]))
+        messages += [first.format(colour + name), second]
+        times += [max(m.grasp_t - 1.2, times[-1] + 0.1), max(m.grasp_t - 0.2, times[-1] + 0.2)]
+    if rng.random() < 0.5:
+        # One message: a sentence that the next one (capitalised) follows ends with a full stop.
+        ends = [m if m[-1] in ".!?" or not nxt[:1].isupper() else m + "." for m, nxt in zip(messages, messages[1:] + [""])]
+        demo.instruction, demo.message_times = [" ".join(ends)], [0.3]
+    else:
+        demo.instruction, demo.message_times = messages, times
+
+
+def _contact_span(d: Demo, reach_from: float, rest_t: float, move: Optional[Move] = None) -> tuple[float, float]:
+    """The truth: the first moment the fingertip touches the surface, and the last (on a 1 ms grid); of the
+    first step's object, or of a ``move``'s.
 
     The same definition whatever the kinematics: contact is the true
     fingertip within TOUCH_M of the object's (or handle's) surface.
     """
-    track = d.hands[d.hand]
+    track = d.hands[move.hand if move is not None else d.hand]
     ts = np.arange(reach_from, d.duration, 0.001)
-    sd = np.array([d.surface_distance(track.at(t), t) for t in ts])
+    if move is not None:
+        sd = np.array([d.object_distance(move.obj, track.at(t), t) for t in ts])
+    else:
+        sd = np.array([d.surface_distance(track.at(t), t) for t in ts])
     touching = sd <= TOUCH_M
     grasp = ts[int(np.argmax(touching))]
     after = np.flatnonzero((ts >= rest_t) & ~touching)

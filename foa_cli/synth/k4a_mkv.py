@@ -126,7 +126,7 @@ def write_k4a_mkv(scenario: str, condition: str, seed: int, out: Path, opts: Syn
     """Write the demonstration to ``out`` (.mkv, atomically) and its truth beside it; returns the truth."""
     import av
 
-    d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration, opts.skeleton_hz)
+    d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration, opts.skeleton_hz, opts.steps)
     colour_cam, depth_cam, colour_T_depth = cameras(scenario, opts.photos)
     rng = np.random.default_rng([seed, 31])
     imu_rng = np.random.default_rng([seed, 37])  # its own: the images do not change with the IMU's samples

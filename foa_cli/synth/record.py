@@ -54,6 +54,7 @@ class SynthOptions:
     photos: bool = False  # cups, apples and oranges from real photographs, camera nearer the table
     duration: float = 0.0  # seconds; a longer recording goes on with idle gestures after the task
     no_depth: bool = False  # a plain video's layout: no depth, no TF, the joints in pixels (frame image_plane)
+    steps: int = 1  # manipulations said and shown: the scenario's, then pick-places of other objects
 
 
 # The head camera's views: position, pitch down and yaw (degrees).
@@ -95,7 +96,7 @@ def static_scene(d: demo_mod.Demo) -> list[Primitive]:
                   np.array([70, 120, 165.0]), TABLE_ID),
     ]
     for obj in d.objects:
-        if obj is not d.target:
+        if not d.moved(obj):
             prims.append(_object_prim(obj, obj.centre))
     if d.appliance is not None:
         a = d.appliance
@@ -244,8 +245,9 @@ def dynamic_prims(d: demo_mod.Demo, t: float) -> list[Primitive]:
     prims = _person_prims(demo_mod.body_joints(d.person, _tips(d, t)), d.shirt, PERSON_ID)
     if d.bystander is not None:
         prims += _person_prims(_bystander_joints(d.bystander, t), (80, 80, 80), BYSTANDER_ID)
-    if d.target is not None:
-        prims.append(_object_prim(d.target, d.object_centre(d.target, t)))
+    for obj in d.objects:
+        if d.moved(obj):
+            prims.append(_object_prim(obj, d.object_centre(obj, t)))
     if d.appliance is not None:
         centre, half, rot = d.appliance.door(d.door_angle(t))
         face = fronts.door(2 * half[0], 2 * half[2]) if d.appliance.drawn else None
@@ -322,7 +324,7 @@ def _tf_stream(d: demo_mod.Demo, r: dict[str, Array]) -> Iterator[tuple[int, str
 
 
 def _transcript_stream(d: demo_mod.Demo) -> Iterator[tuple[int, str, str, dict[str, Any]]]:
-    times = [0.3, max(d.grasp_t - 0.2, 0.6)]
+    times = d.message_times or [0.3, max(d.grasp_t - 0.2, 0.6)]
     for t, text in zip(times, d.instruction):
         yield BASE_NS + int(t * 1e9), "/transcript", "std_msgs/String", {"data": text}
 
@@ -361,6 +363,17 @@ def truth(d: demo_mod.Demo, name: str, seed: int, opts: SynthOptions) -> dict[st
         out["hinge"] = {"point": [round(float(v), 6) for v in a.hinge], "axis": [0.0, 0.0, 1.0]}
         out["radius"] = round(float(np.linalg.norm((a.handle(0.0) - a.hinge)[:2])), 6)
         out["angle"] = round(a.max_angle, 6)
+
+    def moved(m: demo_mod.Move) -> dict[str, Any]:
+        return {"task": "pick-place", "class_id": m.obj.class_id, "color": m.obj.colour, "hand": m.hand,
+                "grasp": when(m.grasp_t), "release": when(m.release_t),
+                "grasp_position": [round(float(v), 6) for v in m.obj.centre],
+                "release_position": [round(float(v), 6) for v in m.carry.points[-1]]}
+
+    first = {"task": out["task"], "class_id": out["target"]["class_id"], "color": out["target"]["color"], "hand": d.hand,
+             "grasp": out["grasp"], "release": out["release"]}
+    out["steps"] = [first] + [moved(m) for m in d.moves if m.said]  # every manipulation said, in order
+    out["moved"] = [moved(m) for m in d.moves if not m.said]  # objects moved but never named
     return out
 
 
@@ -376,7 +389,7 @@ def already_written(scenario: str, condition: str, seed: int, out: Path, opts: S
 
 def synthesize(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> dict[str, Any]:
     """Write one recording to ``out`` (atomically) and its truth beside it; returns the truth."""
-    d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration, opts.skeleton_hz)
+    d = demo_mod.build(scenario, condition, seed, opts.photos, opts.duration, opts.skeleton_hz, opts.steps)
     r = rig(opts.width, opts.height, view_of(scenario, opts.photos))
     streams = [_camera_stream(d, opts, r, seed), _skeleton_stream(d, opts, r, seed)]
     if not opts.no_depth:

@@ -5,6 +5,7 @@ Positions are metres in ``world`` (z up); the table top is at TABLE_Z.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Optional
 
@@ -154,15 +155,16 @@ def _in_front(a: Array, b: Array, camera_x: float, width: float = 0.12) -> bool:
 
 
 def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Array, hi: Array, gap: float,
-                    camera_x: float) -> Array:
-    """A destination at least ``gap`` from every object that none of them hides from the camera.
+                    camera_x: float, taken: Sequence[Array] = ()) -> Array:
+    """A destination at least ``gap`` from every object (and every spot ``taken``) that none of them hides from the camera.
 
     A recording whose target cannot be seen tests nothing (the paper left such
     recordings out); without a spot that satisfies both, the visible spot
     farthest from the others.
     """
     spots = rng.uniform(lo, hi, size=(2000, 3))
-    clear = np.array([min((np.linalg.norm(p[:2] - o.position[:2]) for o in objects), default=np.inf) for p in spots])
+    held = [o.position for o in objects] + list(taken)
+    clear = np.array([min((np.linalg.norm(p[:2] - q[:2]) for q in held), default=np.inf) for p in spots])
     visible = np.array([not any(_in_front(o.position, p, camera_x) for o in objects) for p in spots])
     ok = np.flatnonzero(visible & (clear >= gap))
     if len(ok):
