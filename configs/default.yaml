@@ -184,6 +184,10 @@ detect:
   min_detections: 2            # (int) a voxel needs more than one target detection (paper III-B-3)
   location: points             # (str) points: voxels occupied by the target's points; centroid: the voxel of each detection's mean (the paper)
   min_voxel_points: 8          # (int) points of one detection that make a voxel occupied (location: points)
+  # Eq. 1's T_i: closest, the one closest approach of the whole recording (the paper); every, each visit's closest approach
+  # (each run of samples within max_hand_distance_m: in several steps the hand comes back to a place); auto: every when the
+  # instruction has several steps (with one, every visit measured on seed 0 lost 2 grasps of 192, so the paper's rule stays)
+  visits: auto                 # (str) auto | every | closest
   # Contact (the grasp is the first moment the hand touches the target, the release the last; see the README):
   # surface: where the hand tip crossed the target's surface, when the target is round at the hand's height (a
   # vertical cylinder or a sphere fitted to its depth points: cups, bottles, fruit) and the tip rests inside it; where the approach

@@ -163,6 +163,7 @@ class DetectConfig:
     window_max_s: float
     min_detections: int
     location: str
+    visits: str
     min_voxel_points: int
     contact_margin_m: float
     dwell_gap_s: float
@@ -325,6 +326,7 @@ def _check_ranges(cfg: Config) -> None:
                "select.measure.detector": (cfg.select.measure.detector, ("auto", "recorded", "ssd-coco", "onnx")),
                "select.measure.points_for": (cfg.select.measure.points_for, ("target", "all")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
+               "detect.visits": (cfg.detect.visits, ("auto", "every", "closest")),
                "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),
                "detect.contact": (cfg.detect.contact, ("window", "surface", "stillness")),
                "select.measure.onnx.layout": (cfg.select.measure.onnx.layout, ("yolov8", "yolov5"))}

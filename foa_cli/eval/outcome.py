@@ -19,7 +19,7 @@ import numpy as np
 
 from foa_cli.config import Config
 from foa_cli.recording.reader import Recording
-from foa_cli.stages.detect.stage import grasp_release
+from foa_cli.stages.detect.stage import grasp_release_steps
 
 CONDITIONS = ("clean", "spatial", "temporal", "both", "moved")
 
@@ -38,6 +38,8 @@ class Outcome:
     release_pos_err: Optional[float]
     error: str = ""
     kinematics: str = ""  # the synthesizer's kinematic variant (truth "kinematics": contact, tracker rate)
+    step: int = 1  # which of the instruction's steps (1: the first, which the per-condition tables score)
+    steps: int = 1  # how many steps the instruction has
 
 
 def truth_of(rec: Path) -> Optional[dict[str, Any]]:
@@ -46,30 +48,78 @@ def truth_of(rec: Path) -> Optional[dict[str, Any]]:
     return json.loads(path.read_text()) if path.exists() else None
 
 
+def truth_steps(truth: dict[str, Any]) -> list[dict[str, Any]]:
+    """The truth's steps, in order; a truth written before steps were: its one manipulation."""
+    return list(truth.get("steps") or [{"grasp": truth["grasp"], "release": truth["release"], "hand": truth["hand"]}])
+
+
 def outcome(rec: str, truth: dict[str, Any], method: str, grasp: Optional[dict[str, Any]], release: Optional[dict[str, Any]],
-            error: str = "") -> Outcome:
-    """Errors of a method's grasp and release against the truth."""
-    g = None if grasp is None else (grasp["stamp_ns"] - truth["grasp"]["stamp_ns"]) / 1e9
-    r = None if release is None else (release["stamp_ns"] - truth["release"]["stamp_ns"]) / 1e9
-    hand = None if grasp is None or "hand" not in grasp else grasp["hand"] == truth["hand"]
+            error: str = "", step: int = 1) -> Outcome:
+    """Errors of a method's grasp and release against the truth (of its ``step``, 1 the first)."""
+    steps = truth_steps(truth)
+    want = steps[step - 1]
+    g = None if grasp is None else (grasp["stamp_ns"] - want["grasp"]["stamp_ns"]) / 1e9
+    r = None if release is None else (release["stamp_ns"] - want["release"]["stamp_ns"]) / 1e9
+    hand = None if grasp is None or "hand" not in grasp else grasp["hand"] == want["hand"]
     pos = None
-    target = truth.get("target", {})
+    target = truth.get("target", {}) if step == 1 else want
     if release is not None and release.get("position") is not None and "release_position" in target:
         pos = float(np.linalg.norm(np.array(release["position"]) - np.array(target["release_position"])))
     kin = truth.get("kinematics") or {}
     variant = f"{kin['contact']} {kin['skeleton_hz']:g} Hz" if "contact" in kin else ""
-    return Outcome(rec, truth["scenario"], truth["condition"], method, g, r, hand, pos, error, variant)
+    return Outcome(rec, truth["scenario"], truth["condition"], method, g, r, hand, pos, error, variant, step, len(steps))
 
 
-def no_foa(arrays: dict[str, Any], rec: Recording, cfg: Config) -> tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]:
-    """The grasp-release detector over every detected object with a 3D position (no FoA filter), as detect runs it."""
+def step_outcomes(rec: str, truth: dict[str, Any], method: str,
+                  events: list[tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]], error: str = "") -> list[Outcome]:
+    """One outcome per step of the truth: the method's k-th step's events against the truth's k-th."""
+    n = len(truth_steps(truth))
+    events = list(events[:n]) + [(None, None)] * (n - len(events))
+    return [outcome(rec, truth, method, g, r, error, k + 1) for k, (g, r) in enumerate(events)]
+
+
+def no_foa(arrays: dict[str, Any], rec: Recording, cfg: Config, steps: int = 1) -> list[tuple[Optional[dict[str, Any]], Optional[dict[str, Any]]]]:
+    """The grasp-release detector over every detected object with a 3D position (no FoA filter), as detect runs it.
+
+    With no names it cannot tell the steps' objects apart: each of the ``steps`` takes every detection, and the
+    joint assignment gives them the manipulations in time order.
+    """
     every = np.all(np.isfinite(arrays["xyz"]), axis=1) & (arrays["score"] >= cfg.select.foa.min_score)
-    result, _, _ = grasp_release(rec, arrays, every, cfg)
+    results, _, _ = grasp_release_steps(rec, arrays, np.repeat(every[None, :], steps, axis=0), cfg)
 
     def event(c: Any) -> Optional[dict[str, Any]]:
         return None if c is None else {"stamp_ns": c.event_ns, "hand": c.hand, "position": list(c.position)}
 
-    return event(result.grasp), event(result.release)
+    return [(event(r.grasp), event(r.release)) for r in results]
+
+
+def sequence_rows(outcomes: list[Outcome]) -> list[dict[str, Any]]:
+    """Per scenario, condition, number of steps and method: how often every step was within 0.2 s (the whole
+    sequence right), and each step's share within 0.2 s."""
+    groups: dict[tuple[str, str, int, str], dict[str, list[Outcome]]] = {}
+    for o in outcomes:
+        groups.setdefault((o.scenario, o.condition, o.steps, o.method), {}).setdefault(o.recording, []).append(o)
+    order = {c: i for i, c in enumerate(CONDITIONS)}
+    rows = []
+    for (scenario, condition, steps, method), recs in sorted(groups.items(), key=lambda kv: (kv[0][0], order.get(kv[0][1], 9), kv[0][2], kv[0][3])):
+        def ok(o: Outcome) -> bool:
+            return o.grasp_err is not None and o.release_err is not None and abs(o.grasp_err) <= 0.2 and abs(o.release_err) <= 0.2
+
+        per_step = [sum(ok(o) for items in recs.values() for o in items if o.step == k) / len(recs) for k in range(1, steps + 1)]
+        rows.append({"scenario": scenario, "condition": condition, "steps": steps, "method": method, "recordings": len(recs),
+                     "sequence_within_0.2": sum(all(ok(o) for o in items) for items in recs.values()) / len(recs),
+                     "step_within_0.2": per_step})
+    return rows
+
+
+def sequence_table(rows: list[dict[str, Any]]) -> str:
+    """The sequence rows as a Markdown table: a step is right when both its grasp and its release are within 0.2 s."""
+    lines = ["| scenario | condition | steps | method | n | whole sequence ≤0.2 s | each step ≤0.2 s |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        each = " / ".join(f"{100 * v:.0f}%" for v in r["step_within_0.2"])
+        lines.append(f"| {r['scenario']} | {r['condition']} | {r['steps']} | {r['method']} | {r['recordings']} | "
+                     f"{100 * r['sequence_within_0.2']:.0f}% | {each} |")
+    return "\n".join(lines) + "\n"
 
 
 def summarise(outcomes: list[Outcome], group: str = "condition") -> list[dict[str, Any]]:

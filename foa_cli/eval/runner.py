@@ -15,7 +15,19 @@ from foa_cli import artifacts, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import FoaError, UsageError
 from foa_cli.eval import bsn
-from foa_cli.eval.outcome import Outcome, histogram_figure, markdown_table, no_foa, outcome, summarise, truth_of
+from foa_cli.eval.outcome import (
+    Outcome,
+    histogram_figure,
+    markdown_table,
+    no_foa,
+    outcome,
+    sequence_rows,
+    sequence_table,
+    step_outcomes,
+    summarise,
+    truth_of,
+    truth_steps,
+)
 from foa_cli.recording.files import find_recordings, recording_name
 from foa_cli.recording.reader import Recording
 from foa_cli.recording.types import Skeleton
@@ -41,23 +53,25 @@ def _one(args: tuple[Config, Path, Path]) -> tuple[list[Outcome], Optional[dict[
     truth = truth_of(rec_path)
     assert truth is not None
     name = recording_name(rec_path)
-    results = []
+    results: list[Outcome] = []
+    n_steps = len(truth_steps(truth))
     try:
         parse_recording(lambda: _parser(cfg), resolve_backend(cfg.parse.backend), cfg, rec_path, out, None)
         select_recording(cfg, rec_path, out)
         det = detect_recording(cfg, rec_path, out)
-        results.append(outcome(name, truth, "verbal-foa", det.grasp.to_doc() if det.grasp else None,
-                               det.release.to_doc() if det.release else None))
+        # Each step's own events (the instruction's order); detect.json's top level is the first step found whole.
+        steps = [(st.grasp.to_doc() if st.grasp else None, st.release.to_doc() if st.release else None) for st in det.steps] or \
+            [(det.grasp.to_doc() if det.grasp else None, det.release.to_doc() if det.release else None)]
+        results += step_outcomes(name, truth, "verbal-foa", steps)
     except FoaError as err:
-        results.append(outcome(name, truth, "verbal-foa", None, None, str(err)))
+        results += step_outcomes(name, truth, "verbal-foa", [], str(err))
     try:
         arrays, rec = _measured(cfg, rec_path, out)
         skeleton = rec.skeleton()
-        g, r = no_foa(arrays, rec, cfg)
-        results.append(outcome(name, truth, "no-foa", g, r))
+        results += step_outcomes(name, truth, "no-foa", no_foa(arrays, rec, cfg, n_steps))
         seq = {"stamps_ns": skeleton.stamps_ns, "x": _features(cfg, arrays, skeleton, truth)}
     except FoaError as err:
-        results.append(outcome(name, truth, "no-foa", None, None, str(err)))
+        results += step_outcomes(name, truth, "no-foa", [], str(err))
         seq = None
     return results, seq
 
@@ -112,7 +126,7 @@ def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path
     recs = _recordings(data)
     work = report / "runs"
     done = _map(_one, [(cfg, r, work) for r in recs], jobs, progress)
-    outcomes = [o for results, _ in done for o in results]
+    outcomes: list[Outcome] = [o for results, _ in done for o in results]
     net = bsn.load(model) if model is not None else None
     for rec_path, (_, seq) in zip(recs, done):
         truth = truth_of(rec_path)
@@ -124,12 +138,16 @@ def evaluate_dataset(cfg: Config, data: Path, report: Path, model: Optional[Path
         x = bsn.with_class(seq["x"], truth["target"]["class_id"], net.classes)
         g, r = bsn.predict(net.net, bsn.Sequence(seq["stamps_ns"], x))
         outcomes.append(outcome(recording_name(rec_path), truth, "bsn", {"stamp_ns": g}, {"stamp_ns": r}))
-    rows = summarise(outcomes)
-    by_kinematics = summarise([o for o in outcomes if o.kinematics], "kinematics")
+    firsts = [o for o in outcomes if o.step == 1]  # the per-condition tables: each recording's first step
+    rows = summarise(firsts)
+    by_kinematics = summarise([o for o in firsts if o.kinematics], "kinematics")
+    sequences = sequence_rows([o for o in outcomes if o.method != "bsn"])
+    several = any(r["steps"] > 1 or r["condition"] in ("moved", "both") for r in sequences)
     doc = {"schema": "foa.eval/v1", "data": str(data), "model": str(model) if model else None, "rows": rows,
-           "by_kinematics": by_kinematics, "outcomes": [o.__dict__ for o in outcomes]}
+           "by_kinematics": by_kinematics, "sequences": sequences, "outcomes": [o.__dict__ for o in outcomes]}
     artifacts.write_atomic(report / "report.json", (json.dumps(doc, indent=2) + "\n").encode())
     md = markdown_table(rows) + ("\n" + markdown_table(by_kinematics, "kinematics") if by_kinematics else "")
+    md += "\n" + sequence_table(sequences) if several else ""
     artifacts.write_atomic(report / "report.md", md.encode())
     figure = report / "fig7_errors.png"
     artifacts.write_atomic(figure, histogram_figure(outcomes))

@@ -183,8 +183,9 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         instruction = [str(rng.choice(["Open the {}.", "Could you open the {}?", "Now I open the {}"])).format(spoken)]
     # Drawn from a stream of their own, so a recording without them is the same as before they were.
     mrng = np.random.default_rng([*stream, steps, 99])
-    area = (np.array([0.72, -0.5, TABLE_Z]), np.array([1.18, 0.5, TABLE_Z])) if appliance is None else \
-        (np.array([0.72, 0.1, TABLE_Z]), np.array([1.1, 0.5, TABLE_Z]))  # clear of the open door
+    # Where moved and added objects stand: in view (the main target's destinations' area), clear of an open door.
+    area = (np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z])) if appliance is None else \
+        (np.array([0.78, 0.08, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]))
     distractor = _distractor(mrng, objects, target, kinds, area, camera_x) if moved else None
     later = [_another(mrng, objects, target, kinds, area, camera_x) for _ in range(steps - 1)]
     demo = _script(rng, kin, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x,
@@ -346,7 +347,8 @@ def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: flo
     track.key(t, grip)
     carry = Track()
     carry.key(t, obj.centre)
-    dest = placed_visibly(rng, [o for o in objects if o is not obj], area[0], area[1], 0.2, camera_x, taken)
+    # Away from every object, where it stood included (a move of a few cm is no move), and from where others were put.
+    dest = placed_visibly(rng, objects, area[0], area[1], 0.2, camera_x, taken, hiding=False)
     dest_centre = dest + obj.centre - np.array([obj.position[0], obj.position[1], TABLE_Z])
     lift = float(rng.uniform(0.12, 0.2))
     t += rng.uniform(1.3, 1.9)
@@ -366,7 +368,7 @@ def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: flo
 def _new_object(rng: np.random.Generator, objects: list[SceneObject], target: Optional[SceneObject], klass: str, colour: str,
                 kinds: dict[str, Any], area: tuple[Array, Array], camera_x: float) -> SceneObject:
     shape, size, _, _ = kinds[klass]
-    p = placed_visibly(rng, objects, area[0], area[1], 0.16, camera_x)
+    p = placed_visibly(rng, objects, area[0], area[1], 0.16, camera_x, hiding=False)  # hiding nothing, hidden by nothing
     obj = SceneObject(max((o.ident for o in objects), default=1) + 1, klass, colour, shape, size,
                       p + (np.array([0, 0, size[0]]) if shape == "sphere" else 0))
     objects.append(obj)

@@ -378,13 +378,17 @@ def truth(d: demo_mod.Demo, name: str, seed: int, opts: SynthOptions) -> dict[st
 
 
 def already_written(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> bool:
-    """Whether ``out`` and its truth stand, written for this scenario, condition, seed and options."""
+    """Whether ``out`` and its truth stand, written for this scenario, condition, seed and options (a truth written
+    before the option ``steps`` was, of one step and without a moved distractor, stands for ``steps: 1``)."""
     try:
         data = json.loads(out.with_name(f"{out.stem}.truth.json").read_text())
     except (OSError, ValueError):
         return False
-    return (out.is_file() and isinstance(data, dict) and data.get("seed") == seed and data.get("scenario") == scenario
-            and data.get("condition") == condition and data.get("synth") == dataclasses.asdict(opts))
+    if not (out.is_file() and isinstance(data, dict) and data.get("seed") == seed and data.get("scenario") == scenario
+            and data.get("condition") == condition and isinstance(data.get("synth"), dict)):
+        return False
+    written = {"steps": 1, **data["synth"]}
+    return written == dataclasses.asdict(opts) and ("moved" in data or condition not in ("moved", "both"))
 
 
 def synthesize(scenario: str, condition: str, seed: int, out: Path, opts: SynthOptions) -> dict[str, Any]:

@@ -155,8 +155,9 @@ def _in_front(a: Array, b: Array, camera_x: float, width: float = 0.12) -> bool:
 
 
 def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Array, hi: Array, gap: float,
-                    camera_x: float, taken: Sequence[Array] = ()) -> Array:
-    """A destination at least ``gap`` from every object (and every spot ``taken``) that none of them hides from the camera.
+                    camera_x: float, taken: Sequence[Array] = (), hiding: bool = True) -> Array:
+    """A destination at least ``gap`` from every object (and every spot ``taken``) that none of them hides from the
+    camera (and, with ``hiding`` False, that hides none of them).
 
     A recording whose target cannot be seen tests nothing (the paper left such
     recordings out); without a spot that satisfies both, the visible spot
@@ -165,7 +166,15 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
     spots = rng.uniform(lo, hi, size=(2000, 3))
     held = [o.position for o in objects] + list(taken)
     clear = np.array([min((np.linalg.norm(p[:2] - q[:2]) for q in held), default=np.inf) for p in spots])
-    visible = np.array([not any(_in_front(o.position, p, camera_x) for o in objects) for p in spots])
+    visible = np.array([not any(_in_front(q, p, camera_x) for q in held) if not hiding else
+                        not any(_in_front(o.position, p, camera_x) for o in objects) for p in spots])
+    if not hiding:
+        # Hiding nothing where that can be had; else hidden by nothing, at the gap; else the most clear of the visible.
+        hides = np.array([any(_in_front(p, q, camera_x) for q in held) for p in spots])
+        for tier in (visible & ~hides & (clear >= gap), visible & (clear >= gap)):
+            if tier.any():
+                chosen: Array = spots[int(np.flatnonzero(tier)[0])]
+                return chosen
     ok = np.flatnonzero(visible & (clear >= gap))
     if len(ok):
         result: Array = spots[ok[0]]

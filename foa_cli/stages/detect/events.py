@@ -90,8 +90,9 @@ class GraspRelease:
     candidates: list[Candidate]
 
 
-def existence_window(frame_stamps: NDArray[np.int64], cfg: DetectConfig) -> float:
-    """The smoothing window (s): 10% of the demonstration (paper Fig. 4), at most window_max_s.
+def existence_window(frame_stamps: NDArray[np.int64], cfg: DetectConfig, steps: int = 1) -> float:
+    """The smoothing window (s): 10% of the demonstration (paper Fig. 4), at most window_max_s; of ``steps``
+    manipulations in one recording, 10% of each one's share of it (the paper's demonstrations showed one).
 
     In time, not in frames: a network detector looks sparsely where no hand
     is near an object (select.measure.look), so the frames it looked at are
@@ -103,7 +104,7 @@ def existence_window(frame_stamps: NDArray[np.int64], cfg: DetectConfig) -> floa
         return 0.0
     n = len(frame_stamps)
     span = (int(frame_stamps[-1]) - int(frame_stamps[0])) / 1e9 * n / (n - 1)  # the frames' span, one frame's share included
-    return min(cfg.window_fraction * span, cfg.window_max_s)
+    return min(cfg.window_fraction * span / max(steps, 1), cfg.window_max_s)
 
 
 def frame_weights(stamps_ns: NDArray[np.int64]) -> Array:
@@ -142,17 +143,18 @@ def smooth_existence(exists: Array, stamps_ns: NDArray[np.int64], window_s: floa
 
 def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDArray[np.int64],
                hands: dict[str, Array], cfg: DetectConfig, shape: Optional[ShapeConfig],
-               level: Optional[Array] = None) -> list[Candidate]:
+               level: Optional[Array] = None, steps: int = 1) -> list[Candidate]:
     """Every T_i of Eq. 1, for both hands and every voxel with more than one target detection.
 
     ``shape``: how the target's round shape is fitted (the surface rule's); None where up is not known, and then
     no shape is fitted (the window rule). ``level``: the rotation that takes the environment frame to one whose z
     is up (Recording.levelling); the shape is fitted there, its centre given back in the environment frame.
+    ``steps``: how many manipulations the recording shows (the smoothing window is each one's share).
     """
     out: list[Candidate] = []
     if len(loc.obs_det) == 0 or len(frame_stamps) == 0:
         return out
-    window = existence_window(frame_stamps, cfg)
+    window = existence_window(frame_stamps, cfg, steps)
     span_ns = int(window * 1e9)
     weights = frame_weights(frame_stamps)
     frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
@@ -171,23 +173,44 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
         prob = smooth_existence(exists, frame_stamps, window)
         limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
         for hand in HANDS:
-            c = _candidate(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob, weights, limit, cfg, shape, span_ns, level)
-            if c is not None:
-                out.append(c)
+            out += _candidates(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob,
+                               weights, limit, cfg, shape, span_ns, level, steps)
     return out
 
 
-def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
-               stamps: NDArray[np.int64], tips: Array, frame_stamps: NDArray[np.int64], prob: Array, weights: Array, limit: float,
-               cfg: DetectConfig, shape_cfg: Optional[ShapeConfig], span_ns: int, level: Optional[Array] = None) -> Optional[Candidate]:
+def _candidates(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
+                stamps: NDArray[np.int64], tips: Array, frame_stamps: NDArray[np.int64], prob: Array, weights: Array, limit: float,
+                cfg: DetectConfig, shape_cfg: Optional[ShapeConfig], span_ns: int, level: Optional[Array] = None,
+                steps: int = 1) -> list[Candidate]:
+    """Eq. 1's T_i of one hand at one voxel: the closest approach (``visits: closest``, the paper's), or the
+    closest approach of every visit, every run of samples within the distance limit (``visits: every``: a
+    recording of several steps may bring the hand to one place more than once, and the manipulation there need
+    not be the nearest visit). ``visits: auto``: every visit when the instruction has several steps."""
     ok = np.all(np.isfinite(tips), axis=1)
     if ok.sum() < 2:
-        return None
+        return []
     st, pos = stamps[ok], tips[ok]
     d = median_filter(np.linalg.norm(pos - obj, axis=1), cfg.smooth_samples)
     i = int(np.argmin(d))  # Eq. 1
     if d[i] > limit:
-        return None
+        return []
+    if cfg.visits == "closest" or (cfg.visits == "auto" and steps <= 1):
+        seeds = [i]
+    else:
+        near = np.flatnonzero(d <= limit)
+        runs = np.split(near, np.flatnonzero(np.diff(near) > 1) + 1)
+        seeds = [int(r[np.argmin(d[r])]) for r in runs if len(r)]
+    out = []
+    for i in seeds:
+        c = _candidate(voxel, hand, obj, dets, loc, st, pos, d, i, frame_stamps, prob, weights, limit, cfg, shape_cfg, span_ns, level)
+        out.append(c)
+    return out
+
+
+def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
+               st: NDArray[np.int64], pos: Array, d: Array, i: int, frame_stamps: NDArray[np.int64], prob: Array, weights: Array,
+               limit: float, cfg: DetectConfig, shape_cfg: Optional[ShapeConfig], span_ns: int,
+               level: Optional[Array] = None) -> Candidate:
     visit = near_run(d, i, limit - d[i])  # the samples of this visit: within the distance limit
     secs = (st - st[0]) / 1e9
     start, end, still = dwell(secs, pos, i, visit, cfg)

@@ -14,7 +14,7 @@ from foa_cli import __version__, artifacts, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import ArtifactError, DetectionError
 from foa_cli.recording.reader import Recording
-from foa_cli.stages.detect.events import DEFINITION, Candidate, GraspRelease, candidates, choose_sequence
+from foa_cli.stages.detect.events import DEFINITION, Candidate, GraspRelease, candidates, choose_sequence, events, pairs
 from foa_cli.stages.detect.locations import Locations, locations
 from foa_cli.stages.parse.parser import Target
 from foa_cli.stages.select.stage import Selected, read_selected
@@ -183,7 +183,7 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
                                 "(another run); rerun foa select --force")
         masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
         results, loc, tips = grasp_release_steps(rec, arrays, masks, cfg)
-        steps = _step_events(rec, selected, results)
+        steps = _step_events(rec, selected, results, cfg)
         # The top level: the first step found whole, else the first whose object is seen (select.json's target).
         seen = [k for k, st in enumerate(steps) if not (selected.steps and selected.steps[k].missing)] or [0]
         top = next((k for k in seen if results[k].grasp and results[k].release), seen[0])
@@ -220,12 +220,12 @@ def grasp_release_steps(rec: Recording, arrays: dict[str, Any], masks: NDArray[n
     for mask in masks:
         loc = locations(arrays, mask, cfg.select.measure.voxel_size_m, cfg.detect)
         first = first if first is not None or not mask.any() else loc
-        per_step.append(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape, level)
+        per_step.append(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape, level, len(masks))
                         if mask.any() else [])
     return choose_sequence(per_step, cfg.detect), first if first is not None else loc, tips
 
 
-def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease]) -> tuple[StepEvents, ...]:
+def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease], cfg: Config) -> tuple[StepEvents, ...]:
     """Each step's events as detect.json lists them, with why a step has none."""
     out = []
     for k, result in enumerate(results):
@@ -233,9 +233,13 @@ def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease]
         obj = st.object if st is not None else selected.target
         missing = st.missing if st is not None else None
         if missing is None and not (result.grasp and result.release):
-            lacking = " and ".join(n for n, e in (("grasp", result.grasp), ("release", result.release)) if not e)
-            missing = (f"no {lacking} found among {len(result.candidates)} candidates" if len(results) == 1 or not result.candidates
-                       or result.grasp or result.release else "no grasp and release in order with the other steps'")
+            grasps, releases = events(result.candidates, cfg.detect)
+            if len(results) > 1 and pairs(grasps, releases, cfg.detect):
+                missing = "its grasps and releases all overlap another step's in time"
+            else:
+                lacking = " and ".join(n for n, e in (("grasp", grasps or result.grasp), ("release", releases or result.release)) if not e) \
+                    or "grasp and release of one hand in order"
+                missing = f"no {lacking} among {len(result.candidates)} candidates"
         out.append(StepEvents(obj, Event.of(rec, result.grasp) if result.grasp else None,
                               Event.of(rec, result.release) if result.release else None, missing))
     return tuple(out)

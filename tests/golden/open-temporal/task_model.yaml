@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: d996a64bdae46317
+inputs_sha256: 0bdc1dda4e781ff0
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

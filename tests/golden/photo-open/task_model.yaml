@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 45ca2a7f0a3561bc
+inputs_sha256: dd6934ff3a242485
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

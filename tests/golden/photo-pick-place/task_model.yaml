@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: fd925755dda3c795
+inputs_sha256: 54688e453a16dc32
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
