@@ -19,6 +19,7 @@ SAMPLES = {  # recording -> extra foa run arguments
     "pick-place-raw": ["--text", "Pick up the orange and put it down over there."],
     "photo-pick-place": ["--detector", "ssd-coco"],
     "photo-open": ["--detector", "ssd-coco"],
+    "sequence-moved": [],  # two steps, after an object the instruction does not name is moved
 }
 FILES = ("parse.json", "select.json", "detect.json", "task_model.yaml", "foa.lock")
 

@@ -39,6 +39,10 @@ def test_samples_match_their_truth(sample_runs: Path, name: str) -> None:
     model = yaml.safe_load((sample_runs / name / "task_model.yaml").read_text())
     assert model["schema"] == "foa.task_model/v1" and model["tasks"][0]["type"] == truth["task"]
     assert model["tasks"][0]["hand"] == truth["hand"]
+    # Every step of a sample of several (a truth written before steps were has one).
+    assert len(model["tasks"]) == len(truth.get("steps") or [truth])
+    for found, want in zip(det["steps"], truth.get("steps") or []):
+        assert abs(found["grasp"]["t"] - want["grasp"]["t"]) <= 0.2 and abs(found["release"]["t"] - want["release"]["t"]) <= 0.2
 
 
 @pytest.mark.parametrize("name", list(GOLDEN_SAMPLES))

@@ -103,9 +103,10 @@ class SelectedStep:
                    int(doc["attribute_foa"]), str(missing) if missing is not None else None)
 
     @classmethod
-    def of(cls, obj: Target, sel: Optional[Selection], err: Optional[NoTargetError]) -> SelectedStep:
+    def of(cls, obj: Target, sel: Optional[Selection], err: Optional[NoTargetError], recording: Path) -> SelectedStep:
         if sel is None:
-            return cls(obj, None, 0, 0, str(err) if err else "not seen")
+            why = str(err) if err else "not seen"
+            return cls(obj, None, 0, 0, why.removeprefix(f"{recording}: "))  # (the file is said once, by who reports it)
         return cls(obj, sel.target_class, int(sel.name_mask.sum()), int(sel.target_mask.sum()))
 
 
@@ -193,7 +194,7 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
         raise per_step[0][1] or NoTargetError(f"{recording}: no step's object is seen")
     target, sel = objects[first], per_step[first][0]
     assert sel is not None
-    steps = tuple(SelectedStep.of(obj, s, err) for obj, (s, err) in zip(objects, per_step))
+    steps = tuple(SelectedStep.of(obj, s, err, recording) for obj, (s, err) in zip(objects, per_step))
     selected = _select_summary(rec, table, sel, target, det_meta, key, cfg.select, steps)
     empty = np.zeros(len(table.stamp_ns), bool)
     step_mask = np.stack([s.target_mask if s is not None else empty for s, _ in per_step]).reshape(len(objects), -1)

@@ -1,0 +1,117 @@
+"""A recording of several steps: each step detected on its own object, assigned jointly in time order, written
+as its own task; moved distractors; the evaluation per step."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from foa_cli.config import Config
+from foa_cli.eval.outcome import Outcome, sequence_rows
+from foa_cli.stages.detect.events import Candidate, choose, choose_sequence
+from tests.test_cli import run
+
+S = 1_000_000_000
+
+
+def _event(kind: str, start_s: float, end_s: float, evidence: float) -> Candidate:
+    """A grasp or release whose dwell is [start_s, end_s] with the given evidence (credibility, as it dwelt long)."""
+    pb, pa = (1.0, 1.0 - evidence) if kind == "grasp" else (1.0 - evidence, 1.0)
+    return Candidate((0, 0, 0), "right", int((start_s + end_s) / 2 * S), int(start_s * S), int(end_s * S), 0.05, pb, pa, kind,
+                     (0.0, 0.0, 0.0), 5, hold_distance_m=0.02)
+
+
+def test_the_steps_are_assigned_jointly_not_each_greedily(cfg: Config) -> None:
+    """The same object manipulated twice ("pick up the book, put it on the bed, pick it up again, put it back"):
+    alone, each step would take the better-evidenced second manipulation; jointly, the first step takes the first."""
+    first = [_event("grasp", 1.0, 1.5, 0.6), _event("release", 3.0, 3.5, 0.6)]
+    second = [_event("grasp", 6.0, 6.5, 0.9), _event("release", 8.0, 8.5, 0.9)]
+    cands = first + second
+    alone = choose(cands, cfg.detect)
+    assert alone.grasp is second[0] and alone.release is second[1]
+    one, two = choose_sequence([cands, cands], cfg.detect)
+    assert (one.grasp, one.release) == (first[0], first[1])
+    assert (two.grasp, two.release) == (second[0], second[1])
+    # One step alone is choose's answer.
+    assert choose_sequence([cands], cfg.detect)[0].grasp is second[0]
+
+
+def test_a_step_with_no_manipulation_after_the_one_before_is_left_empty(cfg: Config) -> None:
+    """Step 2's only manipulation comes before step 1's: the order is kept, and step 2 has neither event."""
+    late = [_event("grasp", 6.0, 6.5, 0.9), _event("release", 8.0, 8.5, 0.9)]
+    early = [_event("grasp", 1.0, 1.5, 0.9), _event("release", 3.0, 3.5, 0.9)]
+    one, two = choose_sequence([late, early], cfg.detect)
+    assert one.grasp is late[0] or two.grasp is early[0]
+    assert (one.grasp is None) != (two.grasp is None)  # the most steps filled in order: one of them
+
+
+@pytest.fixture(scope="module")
+def two_steps(synth_recording: Callable[..., tuple[Path, dict[str, Any]]]) -> tuple[Path, dict[str, Any]]:
+    # Our synthesizer: a pick-place, then another object's, after the demonstrator moved an object never named.
+    return synth_recording("pick-place", "moved", 3, steps=2, width=320, height=180)
+
+
+def test_the_synthesizers_truth_lists_the_steps_and_the_moved_distractor(two_steps: tuple[Path, dict[str, Any]]) -> None:
+    _, truth = two_steps
+    steps, moved = truth["steps"], truth["moved"]
+    assert len(steps) == 2 and len(moved) == 1
+    assert steps[0]["grasp"] == truth["grasp"] and steps[0]["class_id"] == truth["target"]["class_id"]
+    assert moved[0]["release"]["t"] < steps[0]["grasp"]["t"] < steps[0]["release"]["t"] < steps[1]["grasp"]["t"]
+    said = truth["instruction"].lower()
+    assert steps[1]["class_id"] in said or any(n in said for n in ("mug", "cup"))
+    # The distractor is never named by its colour and class together.
+    assert f"{moved[0]['color']} {moved[0]['class_id']}" not in said
+
+
+def test_a_two_step_recording_gives_two_filled_tasks_in_order(two_steps: tuple[Path, dict[str, Any]], tmp_path: Path,
+                                                             capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    rec, truth = two_steps
+    code, out, err = run(capsys, monkeypatch, "run", str(rec), "-o", str(tmp_path))
+    assert code == 0, err
+    folder = tmp_path / rec.stem
+    detected = json.loads((folder / "detect.json").read_text())
+    assert len(detected["steps"]) == 2
+    for found, want in zip(detected["steps"], truth["steps"]):
+        assert found["missing"] is None
+        assert abs(found["grasp"]["t"] - want["grasp"]["t"]) <= 0.2, (found, want)
+        assert abs(found["release"]["t"] - want["release"]["t"]) <= 0.2, (found, want)
+    # The top level is the first step's (not the moved distractor's, which came first in time).
+    assert detected["grasp"] == detected["steps"][0]["grasp"]
+    model = yaml.safe_load((folder / "task_model.yaml").read_text())
+    assert [t["type"] for t in model["tasks"]] == ["pick-place", "pick-place"]
+    assert all("grasp" in t for t in model["tasks"])
+    assert model["tasks"][0]["release"]["t"] < model["tasks"][1]["grasp"]["t"]
+
+
+def test_a_step_whose_object_is_never_seen_is_named_and_the_rest_written(two_steps: tuple[Path, dict[str, Any]], tmp_path: Path,
+                                                                        capsys: pytest.CaptureFixture[str],
+                                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    rec, truth = two_steps
+    first = truth["steps"][0]
+    colour = f"{first['color']} " if first["color"] != first["class_id"] else ""
+    text = f"Pick up the {colour}{first['class_id']} and put it over there. Then open the fridge."
+    code, out, err = run(capsys, monkeypatch, "run", str(rec), "--text", text, "-o", str(tmp_path))
+    assert code == 8, (out, err)
+    line = err.strip()
+    assert "\n" not in line and "step 2 (fridge)" in line and "task_model.yaml" in line, line
+    model = yaml.safe_load((tmp_path / rec.stem / "task_model.yaml").read_text())
+    filled, empty = model["tasks"]
+    assert "grasp" in filled and abs(filled["grasp"]["t"] - first["grasp"]["t"]) <= 0.2
+    assert empty["type"] == "rotate-linkage" and "grasp" not in empty
+    selected = json.loads((tmp_path / rec.stem / "select.json").read_text())
+    assert selected["steps"][1]["missing"].startswith("the detector (recorded) has no class for 'fridge'")
+
+
+def test_a_whole_sequence_is_right_only_when_every_step_is() -> None:
+    def o(rec: str, step: int, g: float, r: float, method: str = "verbal-foa") -> Outcome:
+        return Outcome(rec, "pick-place", "moved", method, g, r, True, None, step=step, steps=2)
+
+    rows = sequence_rows([o("a", 1, 0.05, 0.02), o("a", 2, 0.1, -0.1),   # right
+                          o("b", 1, 0.05, 0.02), o("b", 2, 0.5, 0.0)])   # step 2 late
+    (row,) = rows
+    assert row["recordings"] == 2 and row["sequence_within_0.2"] == 0.5 and row["step_within_0.2"] == [1.0, 0.5]
