@@ -59,6 +59,16 @@ parse:
     return: pick-place
     position: pick-place
     deposit: pick-place
+    # Levin's (1993) put verbs (9.1) not above, and her herd verbs (47.5.2) that say objects are brought together.
+    arrange: pick-place
+    install: pick-place
+    mount: pick-place
+    situate: pick-place
+    stash: pick-place
+    stow: pick-place
+    lodge: pick-place
+    gather: pick-place
+    collect: pick-place
     # Household verbs whose object is picked up and placed in a sink, an oven or a fridge (ALFRED's goals).
     wash: pick-place
     rinse: pick-place
@@ -90,7 +100,7 @@ parse:
           soap bar, remote control, credit card, cell phone, alarm clock, butter knife, wine bottle,
           tissue box, key chain, baseball bat, tennis racket, teddy bear, hair drier, potted plant,
           cutting board, soap bottle, paper towel, toilet paper, dish sponge, salt shaker, pepper shaker]
-  quantity_nouns: [set, piece, slice, bunch, pair, couple, handful, bit, chunk, bar, pack, packet, loaf, bag, stack, pile, lot, wedge, cluster, head, section, half]  # (list) "two sets of keys" targets the keys
+  quantity_nouns: [set, piece, slice, bunch, pair, couple, handful, bit, chunk, bar, pack, packet, loaf, bag, stack, pile, lot, wedge, cluster, head, section, half, roll]  # (list) "two sets of keys" targets the keys
   part_nouns: [door, handle, lid, cap, knob, top]     # (list) "the door of the fridge" targets the fridge
   motion_nouns: [step, stride, pace, left, right, u-turn]  # (list) the object of a way of moving ("take two steps", "hang a right") is no target
   fillers: [um, uh, er, erm, hmm, uhm, mm]            # (list) dropped before parsing
@@ -114,6 +124,10 @@ select:
     # The FoA saves the detector's time: a network detector (ssd-coco, onnx) looks at a frame where a hand is near an
     # object it found, and elsewhere only now and then; recorded detections are read in every frame. detections.npz's
     # frame_stamp_ns lists the frames looked at, and the existence probability is smoothed over them in time.
+    # Another object inside a box is not the box's object: a cup before a microwave, a bottle on a table. Pixels of
+    # another detection (another class, scoring at least min_score) lying inside this box are left out of its colour
+    # and 3D, when that one's area is at most this share of this one's; 0: none left out.
+    inner_share: 0.5             # (float)
     look:
       every_s: 2.0                # (float) a frame at least this often, wherever the hands are; 0: every frame
       near_scale: 2.0             # (float) and every frame where a hand tip's pixel lies in a box of the last frame looked at, the box scaled by this about its centre

@@ -117,6 +117,7 @@ class MeasureConfig:
     color_black_value: float
     color_white_value: float
     points_for: str
+    inner_share: float
     look: LookConfig
     ssd: SsdConfig
     onnx: OnnxConfig

@@ -82,6 +82,22 @@ def test_position_and_size(lp: LanguageParser) -> None:
     assert small is not None and small.attributes == {"color": "red", "size": "small"}
 
 
+def test_material_is_an_attribute_not_the_name(lp: LanguageParser) -> None:
+    knife = lp.parse("Put a large metal knife in the sink.").target
+    assert knife is not None and knife.name == "knife" and knife.attributes == {"size": "large", "material": "metal"}
+
+
+@pytest.mark.parametrize(("text", "verbs", "name"), [
+    ("Places keys on a couch", ["place"], "key"),  # a caption's third person: the verb, not a noun
+    ("Putting two bars of soap in the trash can", ["put"], "soap"),  # a gerund opening the sentence
+    ("wash the pink bar, put the pink bar in the cabinet", ["wash", "put"], "bar"),  # a quantity noun alone is itself
+    ("Put an empty toilet paper roll on a toilet paper holder.", ["put"], "toilet paper"),  # a roll of it
+])
+def test_forms_that_people_write(lp: LanguageParser, text: str, verbs: list[str], name: str) -> None:
+    result = lp.parse(text)
+    assert result.verbs == verbs and result.target is not None and result.target.name == name, result
+
+
 def test_the_knowledge_base_is_the_config(cfg: Config) -> None:
     kb = dataclasses.replace(cfg.parse, verbs={**cfg.parse.verbs, "wipe": "wipe"})
     result = LanguageParser(SpacyBackend(), kb).parse("Wipe the table.")
@@ -103,7 +119,7 @@ def test_accuracy_on_our_labelled_set(lp: LanguageParser) -> None:
 def test_accuracy_on_alfred(lp: LanguageParser) -> None:
     items = load_alfred(ALFRED)
     assert len(items) == 555
-    assert score(lp, items).accuracy("target") >= 0.90
+    assert score(lp, items).accuracy("target") >= 0.96
 
 
 def test_stanza_without_models_says_how_to_install(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:

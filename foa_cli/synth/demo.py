@@ -268,7 +268,8 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     carry = Track()
     if target is not None:
         start = target.centre
-        dest = placed_visibly(rng, objects, np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]), 0.32, camera_x)
+        # (clear of where a moved distractor was put, too)
+        dest = placed_visibly(rng, objects, np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]), 0.32, camera_x, taken)
         dest_centre = dest + target.centre - np.array([target.position[0], target.position[1], TABLE_Z])
         carry.key(t, start)
         lift = float(rng.uniform(0.12, 0.2))

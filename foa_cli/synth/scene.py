@@ -166,8 +166,7 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
     spots = rng.uniform(lo, hi, size=(2000, 3))
     held = [o.position for o in objects] + list(taken)
     clear = np.array([min((np.linalg.norm(p[:2] - q[:2]) for q in held), default=np.inf) for p in spots])
-    visible = np.array([not any(_in_front(q, p, camera_x) for q in held) if not hiding else
-                        not any(_in_front(o.position, p, camera_x) for o in objects) for p in spots])
+    visible = np.array([not any(_in_front(q, p, camera_x) for q in held) for p in spots])
     if not hiding:
         # Hiding nothing where that can be had; else hidden by nothing, at the gap; else the most clear of the visible.
         hides = np.array([any(_in_front(p, q, camera_x) for q in held) for p in spots])

@@ -32,6 +32,11 @@ POSITIONS = {"left": "left", "leftmost": "left", "right": "right", "rightmost": 
              "center": "middle", "centre": "middle", "central": "middle", "front": "front", "back": "back",
              "rear": "back", "nearest": "near", "closest": "near", "near": "near", "farthest": "far",
              "furthest": "far", "far": "far"}
+# What an object is made of: an attribute, not part of its name ("a metal knife" is a knife).
+MATERIALS = {"metal": "metal", "metallic": "metal", "steel": "metal", "iron": "metal", "aluminium": "metal",
+             "aluminum": "metal", "glass": "glass", "plastic": "plastic", "wooden": "wood", "wood": "wood",
+             "ceramic": "ceramic", "porcelain": "ceramic", "leather": "leather", "rubber": "rubber",
+             "cardboard": "cardboard", "stone": "stone"}
 _PLACEHOLDER = "cup"
 _PLURALIA = {"scissors", "tongs", "pliers", "tweezers", "pants", "jeans", "trousers", "binoculars", "shorts"}
 # A verb in these relations describes a noun ("a washed plate") or a clause, not an instruction.
@@ -197,8 +202,10 @@ def prepare(text: str, kb: ParseConfig) -> tuple[str, dict[int, str]]:
     letters = [c for c in out if c.isalpha()]
     if letters and sum(c.isupper() for c in letters) / len(letters) > 0.7:
         out = out.lower()
-    verbs = "|".join(sorted(map(re.escape, kb.verbs), key=len, reverse=True))
-    out = re.sub(rf"(^|[.!?;]\s+)({verbs})\b", lambda m: f"{m.group(1)}please {m.group(2).lower()}", out, flags=re.I)
+    # The sentence's first word, when it is a task verb in any form ("Places keys on a couch", "Putting two bars of
+    # soap in the bin": a title's or a caption's way of saying the imperative).
+    out = re.sub(r"(^|[.!?;]\s+)([A-Za-z]+)\b",
+                 lambda m: f"{m.group(1)}please {v}" if (v := _task_verb(m.group(2), kb)) else m.group(0), out)
     names: dict[int, str] = {}
     if kb.names:
         pattern = re.compile(r"\b(" + "|".join(sorted(map(re.escape, kb.names), key=len, reverse=True)) + r")(s?)\b", re.I)
@@ -212,6 +219,19 @@ def prepare(text: str, kb: ParseConfig) -> tuple[str, dict[int, str]]:
         pieces.append(out[pos:])
         out = "".join(pieces)
     return out, names
+
+
+def _task_verb(word: str, kb: ParseConfig) -> Optional[str]:
+    """The task verb that ``word`` is a form of (place, places, placed, placing; put, putting), or None."""
+    w = word.lower()
+    forms = [w]
+    for end, back in (("ing", ""), ("ing", "e"), ("ed", ""), ("ed", "e"), ("es", ""), ("s", ""), ("d", "")):
+        if w.endswith(end) and len(w) > len(end) + 1:
+            stem = w[: -len(end)]
+            forms.append(stem + back)
+            if back == "" and end in ("ing", "ed") and len(stem) > 2 and stem[-1] == stem[-2]:
+                forms.append(stem[:-1])  # putting, dropped
+    return next((f for f in forms if f in kb.verbs), None)
 
 
 # -- the dependency tree ---------------------------------------------------------------
@@ -284,7 +304,7 @@ def _words(tree: Tree, kb: ParseConfig, head: Token) -> list[str]:
     for c in sorted(tree.children(head, "compound"), key=lambda c: c.i):
         if c.i > head.i or c.upos not in ("NOUN", "PROPN") or c.lemma in kb.quantity_nouns:
             continue
-        if c.lower in COLOR_LABELS or c.lower in SIZES or c.lower in POSITIONS:
+        if c.lower in COLOR_LABELS or c.lower in SIZES or c.lower in POSITIONS or c.lower in MATERIALS:
             continue
         out += _words(tree, kb, c) + [tree.names.get(c.i, c.lower)]
     return out
@@ -358,6 +378,8 @@ def _attributes(tree: Tree, kb: ParseConfig, noun: Token, carrier: Token, verb: 
             attrs.setdefault("size", SIZES[lower])
         elif lower in POSITIONS and w.upos in ("ADJ", "NOUN", "PROPN", "ADV"):
             attrs.setdefault("position", POSITIONS[lower])
+        elif lower in MATERIALS and w.upos in ("ADJ", "NOUN", "PROPN") and w.dep.split(":")[0] in ("amod", "compound"):
+            attrs.setdefault("material", MATERIALS[lower])
     if colors:
         attrs = {"color": colors[0] if len(colors) == 1 else colors, **attrs}
     return attrs
@@ -415,9 +437,9 @@ def _resolve(tree: Tree, kb: ParseConfig, obj: Token, verb: Token, history: list
         return Target(antecedent.name, {**antecedent.attributes, **own}, antecedent.part)
     name, part, carrier = _name(tree, kb, obj)
     own = _attributes(tree, kb, obj, carrier, verb)
-    if name is None:  # "a slice": of what was named before
+    if name is None:  # "a slice": of what was named before; with nothing before, the word itself ("the pink bar")
         if not history:
-            return None
+            return Target(obj.lemma, own)
         antecedent = history[-1][0]
         return Target(antecedent.name, {**antecedent.attributes, **own}, antecedent.part)
     return Target(name, own, part)

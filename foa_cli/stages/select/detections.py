@@ -65,6 +65,15 @@ def _hands_px(rec: Recording, poses: Array, cam_T_env: NDArray[np.float64]) -> N
 _BODY = "person"  # the demonstrator's own box holds their hands: never a reason to look
 
 
+def inner_boxes(box: Box, boxes: list[Box], share: float) -> Array:
+    """The boxes of other objects inside ``box`` (K x 4: cx, cy, w, h): of another class, their centre within it,
+    their area at most ``share`` of its own (a cup before a microwave, a bottle on a table)."""
+    out = [(b.cx, b.cy, b.w, b.h) for b in boxes
+           if b is not box and b.class_id != box.class_id and b.w * b.h <= share * box.w * box.h
+           and abs(b.cx - box.cx) <= box.w / 2 and abs(b.cy - box.cy) <= box.h / 2]
+    return np.array(out, dtype=np.float64).reshape(-1, 4)
+
+
 def near_box(hands_px: NDArray[np.float64], boxes: list[Box], size: tuple[int, int], cfg: LookConfig,
              classes: Optional[frozenset[str]] = None) -> Optional[bool]:
     """Whether a hand tip's pixel lies in one of ``boxes`` (of ``classes``, when given: the ones the target may be),
@@ -146,6 +155,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
         frames.append(frame.stamp_ns)
         boxes = found.detect(frame, hands if crops else np.zeros((0, 2)), coarse)
         body: Optional[Array] = None  # the bodies' points, made when a box is first measured in 3D
+        kept = [b for b in boxes if b.score >= floor]
         for box in boxes:
             if box.score < floor:
                 continue
@@ -153,7 +163,8 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
             if points_too and body is None and len(poses) and not rec.image_plane:  # (in the plane a hand covers what it holds)
                 body = np.concatenate([body_points(p) for p in poses])
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
-                        float(cam.k[0, 0]), cfg.select.measure, body) if points_too else UNMEASURED
+                        float(cam.k[0, 0]), cfg.select.measure, body, inner_boxes(box, kept, cfg.select.measure.inner_share)) \
+                if points_too else UNMEASURED
             occ.append((len(rows), m.voxels, m.voxel_counts, m.voxel_centroids))
             surf.append((len(rows), m.surface))
             rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent,

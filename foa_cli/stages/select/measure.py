@@ -91,7 +91,8 @@ def _background(hsv: NDArray[np.uint8], inner: tuple[int, int, int, int], outer:
 
 
 def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], rays: Array, box: Array,
-            env_T_cam: Array, fx: float, cfg: MeasureConfig, body: Optional[Array] = None) -> Measurement:
+            env_T_cam: Array, fx: float, cfg: MeasureConfig, body: Optional[Array] = None,
+            holes: Optional[Array] = None) -> Measurement:
     """Colour and 3D of one detection (paper III-B-2), robust to background and occluders.
 
     Pixels of the background's colours (taken from a ring around the box) are
@@ -99,7 +100,8 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     (the median of the box's centre), which rejects both the background behind
     and a hand in front. Points within ``cfg.body_radius_m`` of the
     demonstrator's body (``body``: points along the skeleton's bones, env
-    frame) are the demonstrator, not the object.
+    frame) are the demonstrator, not the object; the pixels of other objects' boxes inside this one (``holes``:
+    K x 4, cx, cy, w, h) are those objects', unless too few pixels are left without them.
     """
     hgt, wid = colour.shape[:2]
     inner = box_bounds(box, wid, hgt)
@@ -122,6 +124,14 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     bg = _background(hsv, shifted, (0, 0, hsv.shape[1], hsv.shape[0]), large)
     box_hsv = hsv[shifted[1]:shifted[3], shifted[0]:shifted[2]]
     fg = ~bg[_fine_bins(box_hsv)]
+    others = np.zeros(fg.shape, bool)
+    if holes is not None and len(holes):
+        for b in holes:
+            ix0, iy0, ix1, iy1 = box_bounds(b, wid, hgt)
+            others[max(iy0 - y0, 0):max(iy1 - y0, 0), max(ix0 - x0, 0):max(ix1 - x0, 0)] = True
+        if (~others).sum() < cfg.min_points:
+            others[:] = False
+        fg &= ~others
     labels = pixel_labels(box_hsv, cfg)
     in_band = np.zeros(fg.shape, bool)
     points = np.zeros((0, 3))
@@ -130,7 +140,7 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     if np.isfinite(seed):
         pick = in_band & fg
         if pick.sum() < cfg.min_points:
-            pick = in_band
+            pick = in_band & ~others
         if pick.sum() > _MAX_POINTS:  # a fridge's box: every k-th pixel describes it as well
             k = int(np.ceil(np.sqrt(pick.sum() / _MAX_POINTS)))
             sparse = np.zeros_like(pick)

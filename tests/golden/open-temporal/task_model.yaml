@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 0bdc1dda4e781ff0
+inputs_sha256: acb2e29044672bc3
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -24,8 +24,8 @@ tasks:
     - -0.7413
     - 0.8182
   release:
-    stamp_ns: 1760000007493000000
-    t: 7.493
+    stamp_ns: 1760000007593190849
+    t: 7.593191
     location:
     - 5
     - -2
@@ -33,16 +33,16 @@ tasks:
     position:
     - 0.7707
     - -0.2447
-    - 0.8188
+    - 0.8198
   circle:
     centre:
-    - 0.6657
-    - -0.8255
-    - 0.8488
-    radius: 0.6185
+    - 0.6646
+    - -0.8261
+    - 0.837
+    radius: 0.6206
     axis:
-    - -0.048
-    - -0.0598
-    - 0.9971
-    angle: 1.2485
-    rms_m: 0.0107
+    - -0.0646
+    - -0.0717
+    - 0.9953
+    angle: 1.2497
+    rms_m: 0.0105

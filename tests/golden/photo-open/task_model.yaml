@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: dd6934ff3a242485
+inputs_sha256: 915d9e9a95db5c43
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -24,8 +24,8 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007138662240
-    t: 7.138662
+    stamp_ns: 1760000007132759494
+    t: 7.132759
     location:
     - 9
     - -7

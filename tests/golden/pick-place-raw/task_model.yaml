@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: b1be699ab7f179c1
+inputs_sha256: 259a53dcbc1b1ae0
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
