@@ -111,3 +111,32 @@ def test_a_large_objects_weak_detections_may_move_by_a_share_of_its_extent() -> 
     assert fridge.target_mask.all()  # 0.16 m a step, within a quarter of 0.8 m
     cup = select_target(_table(rows, extent=0.04), Target("fridge", {}), "refrigerator", cfg)
     assert cup.target_mask.tolist() == [True] * 5 + [False] * 5  # a small object's radius stays weak_radius_m
+
+
+def test_another_object_inside_a_box_is_left_out_of_its_points() -> None:
+    """A cup (its own detection) before a microwave, at nearly the microwave's depth: the microwave's points and
+    position leave the cup's pixels out, as long as enough of the microwave is left."""
+    from foa_cli.recording.types import Box
+    from foa_cli.stages.select.detections import inner_boxes
+    from foa_cli.stages.select.measure import measure
+
+    cfg = load_config().select.measure
+    h, w, f = 120, 160, 100.0
+    u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+    rays = np.stack([(u - w / 2) / f, (v - h / 2) / f], axis=-1)
+    depth = np.full((h, w), 3.0, np.float32)  # the wall
+    depth[20:100, 20:140] = 1.0  # the microwave's front
+    depth[60:80, 100:120] = 0.95  # the cup, inside its box and its depth band
+    colour = np.full((h, w, 3), 200, np.uint8)
+    colour[20:100, 20:140] = (60, 60, 60)
+    colour[60:80, 100:120] = (40, 40, 200)
+    microwave, cup = Box("microwave", 0.9, 80, 60, 120, 80), Box("cup", 0.8, 110, 70, 20, 20)
+    holes = inner_boxes(microwave, [microwave, cup], cfg.inner_share)
+    assert holes.tolist() == [[110.0, 70.0, 20.0, 20.0]]
+    assert inner_boxes(cup, [microwave, cup], cfg.inner_share).shape == (0, 4)  # a larger box is no hole in a smaller
+    box = np.array([80.0, 60.0, 120.0, 80.0])
+    with_cup = measure(colour, depth, rays, box, np.eye(4), f, cfg)
+    without = measure(colour, depth, rays, box, np.eye(4), f, cfg, holes=holes)
+    assert (with_cup.surface[:, 2] < 0.97).any() or with_cup.n_points > without.n_points
+    assert without.n_points > 0 and not (without.surface[:, 2] < 0.97).any()
+    assert without.xyz[0] < with_cup.xyz[0]  # the cup, right of the centre, no longer pulls the position toward it
