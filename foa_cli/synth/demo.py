@@ -187,7 +187,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
     area = (np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z])) if appliance is None else \
         (np.array([0.78, 0.08, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]))
     distractor = _distractor(mrng, objects, target, kinds, area, camera_x) if moved else None
-    later = [_another(mrng, objects, target, kinds, area, camera_x) for _ in range(steps - 1)]
+    later = [_another(mrng, objects, kinds, area, camera_x) for _ in range(steps - 1)]
     demo = _script(rng, kin, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x,
                    mrng, distractor, later, area)
     if later:
@@ -366,8 +366,9 @@ def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: flo
     return float(t), Move(obj, carry, hand, said)
 
 
-def _new_object(rng: np.random.Generator, objects: list[SceneObject], target: Optional[SceneObject], klass: str, colour: str,
+def _new_object(rng: np.random.Generator, objects: list[SceneObject], klass: str, colour: str,
                 kinds: dict[str, Any], area: tuple[Array, Array], camera_x: float) -> SceneObject:
+    """An object of ``klass`` and ``colour`` added to the scene in ``area``, seen and hiding nothing where it can."""
     shape, size, _, _ = kinds[klass]
     p = placed_visibly(rng, objects, area[0], area[1], 0.16, camera_x, hiding=False)  # hiding nothing, hidden by nothing
     obj = SceneObject(max((o.ident for o in objects), default=1) + 1, klass, colour, shape, size,
@@ -376,7 +377,7 @@ def _new_object(rng: np.random.Generator, objects: list[SceneObject], target: Op
     return obj
 
 
-def _another(rng: np.random.Generator, objects: list[SceneObject], target: Optional[SceneObject], kinds: dict[str, Any],
+def _another(rng: np.random.Generator, objects: list[SceneObject], kinds: dict[str, Any],
              area: tuple[Array, Array], camera_x: float) -> SceneObject:
     """A later step's object: of a class that nothing else in the scene is, so that its name singles it out (else
     in a colour of its class that nothing else has, and says)."""
@@ -390,7 +391,7 @@ def _another(rng: np.random.Generator, objects: list[SceneObject], target: Optio
         taken = {o.colour for o in objects if o.class_id == klass}
         colour = str(rng.choice([c for c in kinds[klass][2] if c in COLOURS_BGR and c not in taken] or
                                 [c for c in COLOURS_BGR if c not in taken]))
-    return _new_object(rng, objects, target, klass, colour, kinds, area, camera_x)
+    return _new_object(rng, objects, klass, colour, kinds, area, camera_x)
 
 
 def _distractor(rng: np.random.Generator, objects: list[SceneObject], target: Optional[SceneObject], kinds: dict[str, Any],
@@ -403,10 +404,10 @@ def _distractor(rng: np.random.Generator, objects: list[SceneObject], target: Op
             return twin
         if target.colour in COLOURS_BGR:
             colours = [c for c in kinds[target.class_id][2] if c != target.colour] or [c for c in COLOURS_BGR if c != target.colour]
-            return _new_object(rng, objects, target, target.class_id, str(rng.choice(colours)), kinds, area, camera_x)
+            return _new_object(rng, objects, target.class_id, str(rng.choice(colours)), kinds, area, camera_x)
     others = [k for k in kinds if target is None or k != target.class_id]
     klass = str(rng.choice(others))
-    return _new_object(rng, objects, target, klass, str(rng.choice(kinds[klass][2])), kinds, area, camera_x)
+    return _new_object(rng, objects, klass, str(rng.choice(kinds[klass][2])), kinds, area, camera_x)
 
 
 def _say_steps(rng: np.random.Generator, demo: Demo, kinds: dict[str, Any]) -> None:
