@@ -130,7 +130,7 @@ def test_synth_dataset_layout(tmp_path: Path, capsys: pytest.CaptureFixture[str]
                        "--width", "64", "--height", "36")
     assert code == 0, err
     folders = sorted(p.name for p in (tmp_path / "ds").iterdir())
-    assert folders == sorted(f"{s}-{c}" for s in ("pick-place", "open") for c in ("clean", "spatial", "temporal", "both"))
+    assert folders == sorted(f"{s}-{c}" for s in ("pick-place", "open") for c in ("clean", "spatial", "temporal", "both", "moved"))
     for folder in (tmp_path / "ds").iterdir():
         (mcap,) = folder.glob("*.mcap")
         assert mcap.with_name(mcap.stem + ".truth.json").exists()
