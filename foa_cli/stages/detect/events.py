@@ -200,11 +200,8 @@ def _candidates(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.
         near = np.flatnonzero(d <= limit)
         runs = np.split(near, np.flatnonzero(np.diff(near) > 1) + 1)
         seeds = [int(r[np.argmin(d[r])]) for r in runs if len(r)]
-    out = []
-    for i in seeds:
-        c = _candidate(voxel, hand, obj, dets, loc, st, pos, d, i, frame_stamps, prob, weights, limit, cfg, shape_cfg, span_ns, level)
-        out.append(c)
-    return out
+    return [_candidate(voxel, hand, obj, dets, loc, st, pos, d, i, frame_stamps, prob, weights, limit, cfg, shape_cfg, span_ns, level)
+            for i in seeds]
 
 
 def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,

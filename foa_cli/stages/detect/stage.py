@@ -216,13 +216,17 @@ def grasp_release_steps(rec: Recording, arrays: dict[str, Any], masks: NDArray[n
     tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
     level = rec.levelling
     shape = cfg.select.shape if level is not None else None
-    per_step, first = [], None
+    # One object's steps share their detections (a book taken up twice; the no-FoA baseline's every step): its
+    # locations and candidates are found once.
+    found: dict[bytes, tuple[Locations, list[Candidate]]] = {}
     for mask in masks:
-        loc = locations(arrays, mask, cfg.select.measure.voxel_size_m, cfg.detect)
-        first = first if first is not None or not mask.any() else loc
-        per_step.append(candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape, level, len(masks))
-                        if mask.any() else [])
-    return choose_sequence(per_step, cfg.detect), first if first is not None else loc, tips
+        if mask.tobytes() not in found:
+            loc = locations(arrays, mask, cfg.select.measure.voxel_size_m, cfg.detect)
+            found[mask.tobytes()] = (loc, candidates(loc, arrays["frame_stamp_ns"], skeleton.stamps_ns, tips, cfg.detect, shape,
+                                                     level, len(masks)) if mask.any() else [])
+    per_step = [found[mask.tobytes()] for mask in masks]
+    loc = next((loc for (loc, _), mask in zip(per_step, masks) if mask.any()), per_step[-1][0])
+    return choose_sequence([c for _, c in per_step], cfg.detect), loc, tips
 
 
 def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease], cfg: Config) -> tuple[StepEvents, ...]:

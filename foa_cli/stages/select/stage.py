@@ -180,15 +180,15 @@ def select_recording(cfg: Config, recording: Path, out: Path, detector: Optional
     if pipeline.fresh(folder, "select", key, force, _SELECT_DEPS):
         return read_selected(folder)
     classes = detectors.kind(det_name).classes(rec, cfg)
-    found: dict[str, tuple[Optional[Selection], Optional[NoTargetError]]] = {}
-    for obj in objects:
-        said = json.dumps(obj.to_dict(), sort_keys=True)
-        if said not in found:
+    found: dict[str, tuple[Optional[Selection], Optional[NoTargetError]]] = {}  # by the object as said: once each
+    said = [json.dumps(obj.to_dict(), sort_keys=True) for obj in objects]
+    for as_said, obj in zip(said, objects):
+        if as_said not in found:
             try:
-                found[said] = (_selection(recording, obj, classes, table, det_name, cfg.select), None)
+                found[as_said] = (_selection(recording, obj, classes, table, det_name, cfg.select), None)
             except NoTargetError as err:
-                found[said] = (None, err)
-    per_step = [found[json.dumps(obj.to_dict(), sort_keys=True)] for obj in objects]
+                found[as_said] = (None, err)
+    per_step = [found[as_said] for as_said in said]
     first = next((k for k, (sel, _) in enumerate(per_step) if sel is not None), None)
     if first is None:
         raise per_step[0][1] or NoTargetError(f"{recording}: no step's object is seen")
