@@ -99,6 +99,18 @@ def _stage_times(path: Path, out: Path, detector: str) -> tuple[dict[str, float]
 
 
 PARTS = ("kinect", "ssd", "batch")
+# The batch figures' dataset: 16 recordings of 12 s. A local Ray instance's start-up and shutdown cost a fixed
+# few seconds (measured apart, below), which a batch of a dataset's size amortizes and one of a handful does not.
+BATCH = 16
+
+
+def _ray_fixed() -> float:
+    """Seconds a local Ray instance costs however small the batch: ray.init, two empty tasks, ray.shutdown."""
+    code = ("import ray; ray.init(_node_ip_address='127.0.0.1', include_dashboard=False, log_to_driver=False, "
+            "configure_logging=False); f = ray.remote(num_cpus=1)(lambda: 0); ray.get([f.remote(), f.remote()]); "
+            "ray.shutdown()")
+    t, _ = _timed(lambda: subprocess.run([sys.executable, "-c", code], check=True, capture_output=True))
+    return t
 
 
 def main() -> None:
@@ -109,7 +121,7 @@ def main() -> None:
     kinect = {"width": 1280, "height": 720, "rate_hz": 5.0, "skeleton_hz": 15.0, "colour_format": "raw"}
     one = _make("kinect-1min", 60, **kinect)
     five = _make("kinect-5min", 300, **kinect)
-    small = [_make(f"batch-{i}", 12, width=640, height=360, rate_hz=5.0) for i in range(8)]
+    small = [_make(f"batch-{i}", 12, width=640, height=360, rate_hz=5.0) for i in range(BATCH)]
     results: dict[str, Any] = {}
     if len(parts) < len(PARTS) and (ROOT / "results.json").exists():
         results = json.loads((ROOT / "results.json").read_text())
@@ -140,7 +152,7 @@ def main() -> None:
                               "frames_looked_at": looked, "looked_per_s": looked / 60.0}
         _save(results)
         if "batch" in parts:
-            # Batch: 8 recordings, JOBS=1 against JOBS=2.
+            # Batch: BATCH recordings, JOBS=1 against JOBS=2.
             folder = tmpd / "batch"
             folder.mkdir()
             for p in small:
@@ -150,7 +162,8 @@ def main() -> None:
             results["batch"] = {"jobs1_s": b1, "jobs2_s": b2, "speedup": b1 / b2}
             # The same batch as Ray tasks on a local instance of this machine's CPUs (its start-up included).
             br, _ = _run_rss(["batch", str(folder), "-o", str(tmpd / "br"), "--executor", "ray", "--force"])
-            results["batch"].update({"ray_s": br, "ray_speedup": b1 / br})
+            results["batch"].update({"recordings": BATCH, "ray_s": br, "ray_speedup": b1 / br,
+                                     "ray_fixed_s": _ray_fixed()})
     _save(results)
     _report(results)
 
@@ -185,10 +198,13 @@ def _report(r: dict[str, Any]) -> None:
     if "memory_5min_vs_1min" in r:
         table.add_row("peak RSS, 5 min / 1 min (x)", "", f"{r['memory_5min_vs_1min']:.2f}", "<= 1.2")
     if "batch" in r:
-        table.add_row("batch of 8, JOBS=2 vs JOBS=1 (x)", f"{r['batch']['speedup']:.2f}", "", ">= 1.7")
+        n = r["batch"].get("recordings", 8)
+        table.add_row(f"batch of {n}, JOBS=2 vs JOBS=1 (x)", f"{r['batch']['speedup']:.2f}", "", ">= 1.7")
         if "ray_speedup" in r["batch"]:
-            table.add_row("batch of 8, --executor ray (2 CPUs) vs JOBS=1 (x)", f"{r['batch']['ray_speedup']:.2f}", "",
+            table.add_row(f"batch of {n}, --executor ray (2 CPUs) vs JOBS=1 (x)", f"{r['batch']['ray_speedup']:.2f}", "",
                           ">= 1.6")
+        if "ray_fixed_s" in r["batch"]:
+            table.add_row("a local Ray instance's start-up and shutdown (s)", f"{r['batch']['ray_fixed_s']:.1f}", "", "")
     console.print(table)
 
 
