@@ -115,6 +115,11 @@ select:
     depth_band_m: 0.06           # (float) object points lie within this of the object's depth, or of half its size when larger
     min_points: 12               # (int) a detection with fewer valid depth points has no 3D position
     large_object_m: 1.0          # (float) a box this wide (m) or more may cut its object: a colour commoner inside than in the ring is the object's
+    # A large object's box holds what it stands beside: a fridge's holds half the table top. Where up is known, a
+    # horizontal slab (support_band_m either side of its height) holding this share of a large box's points is a
+    # support surface (a table top, the floor), not the object, whose faces are vertical; its points are left out. 0: kept.
+    support_share: 0.2           # (float)
+    support_band_m: 0.02         # (float)
     body_radius_m: 0.08          # (float) depth points this near the demonstrator's bones are the demonstrator, not the object
     background_ring_px: 6        # (int) width of the ring around a box whose colour is taken as the background's
     color_min_saturation: 0.25   # (float) HSV saturation below which a pixel votes black, white or none, not a hue
@@ -229,6 +234,12 @@ detect:
   still_search_s: 1.0          # (float) the dwell is the stillest moment within this of Eq. 1's closest approach (a carried object's centre can pass the voxel's mid-reach)
   still_half_s: 0.15           # (float) stillness is the tip's spread over this either side of a sample
   dwell_seed_s: 0.1            # (float) the dwell's centre is first taken over this either side of the stillest moment
+  # The departure is measured from where the hand left (the median of the dwell's last dwell_end_s), the approach to the
+  # dwell's middle: a real tracker's hand tip shifts by a few cm within a hold (an inferred joint drifts off), and
+  # measured from the middle that shift looks like the departure begun (the release found at the object's arrival,
+  # 0.2-0.4 s early). The dwell's first samples are the approach's last centimetres, and measured to them the approach
+  # ended early. 0: the departure from the middle too.
+  dwell_end_s: 0.15            # (float)
   # Choosing among candidates:
   credible_dwell_s: 0.3        # (float) a candidate whose hand dwelt less than this is discounted in proportion: a passing hand closes on nothing
   strong_share: 0.6            # (float) of candidates sharing a dwell, those with this share of the best credibility compete on distance

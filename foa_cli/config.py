@@ -111,6 +111,8 @@ class MeasureConfig:
     depth_band_m: float
     min_points: int
     large_object_m: float
+    support_share: float
+    support_band_m: float
     body_radius_m: float
     background_ring_px: int
     color_min_saturation: float
@@ -184,6 +186,7 @@ class DetectConfig:
     still_search_s: float
     still_half_s: float
     dwell_seed_s: float
+    dwell_end_s: float
     credible_dwell_s: float
     strong_share: float
     pair_overlap_s: float

@@ -239,3 +239,32 @@ def test_a_cups_seen_arc_gives_its_round_section_and_a_door_none(cfg: Config) ->
     ball = np.array([1.0, -0.1, 0.8]) + 0.04 * np.column_stack([-np.cos(u[0]) * np.cos(u[1]), np.sin(u[0]) * np.cos(u[1]), np.sin(u[1])])
     apple = round_shape(ball + rng.normal(0, 0.001, ball.shape), cam, 0.81, cfg.select.shape)
     assert apple is not None and len(apple.centre) == 3 and apple.radius == pytest.approx(0.04, abs=0.003)
+
+
+def _shifted_hold(shift_s: float, depart_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """A hand tip at 15 Hz: a reach into a hold at the origin's side, the tracker's tip shifting 2.5 cm within the
+    hold at ``shift_s`` (an inferred joint drifting off, as a real tracker's does), the departure at ``depart_s``."""
+    from foa_cli.geometry import min_jerk
+
+    secs = np.arange(0, 6, 1 / 15)
+    hold = np.array([1.0, 0.0, 0.8])
+    reach = min_jerk(np.clip((secs - 1.0) / 1.0, 0, 1))[:, None]
+    leave = min_jerk(np.clip((secs - depart_s) / 0.8, 0, 1))[:, None]
+    tips = hold + (1 - reach) * np.array([0.4, 0.3, 0.1]) + leave * np.array([0.3, 0.0, 0.15])
+    tips[(secs >= shift_s)] += np.array([0.02, 0.015, 0.0])
+    tips += np.random.default_rng(3).normal(0, 0.002, tips.shape)  # a still joint's jitter
+    return secs, tips
+
+
+def test_the_departure_is_measured_from_where_the_hand_left_not_from_a_shift_within_the_hold(cfg: Config) -> None:
+    from foa_cli.stages.detect.contact import dwell
+
+    secs, tips = _shifted_hold(shift_s=3.6, depart_s=4.0)
+    i = int(np.searchsorted(secs, 2.8))
+    start, end, _ = dwell(secs, tips, i, (0, len(secs) - 1), cfg.detect)
+    assert start == pytest.approx(2.0, abs=0.12)
+    assert end == pytest.approx(4.0, abs=0.07)
+    # Measured from the hold's middle, the shift looked like the departure begun.
+    middle = dataclasses.replace(cfg.detect, dwell_end_s=0.0)
+    _, early, _ = dwell(secs, tips, i, (0, len(secs) - 1), middle)
+    assert early <= 4.0 - 0.15

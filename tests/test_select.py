@@ -140,3 +140,35 @@ def test_another_object_inside_a_box_is_left_out_of_its_points() -> None:
     assert (with_cup.surface[:, 2] < 0.97).any() or with_cup.n_points > without.n_points
     assert without.n_points > 0 and not (without.surface[:, 2] < 0.97).any()
     assert without.xyz[0] < with_cup.xyz[0]  # the cup, right of the centre, no longer pulls the position toward it
+
+
+def test_a_large_boxs_support_surface_is_not_its_object() -> None:
+    """A fridge's box holding half a table top: with up known, the table's points are left out of the fridge's;
+    without it, or for a box of vertical faces alone, nothing is."""
+    from foa_cli.stages.select.measure import measure, off_support
+
+    rng = np.random.default_rng(0)
+    face = np.stack([np.full(1000, 1.0), rng.uniform(-0.4, 0.4, 1000), rng.uniform(0.0, 1.8, 1000)], axis=1)
+    table = np.stack([rng.uniform(0.4, 1.0, 500), rng.uniform(0.0, 0.6, 500), rng.normal(0.78, 0.003, 500)], axis=1)
+    cfg = load_config().select.measure
+    up = np.array([0.0, 0.0, 1.0])
+    keep = off_support(np.concatenate([face, table]) @ up, cfg.support_share, cfg.support_band_m, cfg.min_points)
+    assert not keep[1000:].any()  # the table top
+    assert keep[:1000].mean() > 0.95  # the face, less its points at the table's height
+    assert off_support(face @ up, cfg.support_share, cfg.support_band_m, cfg.min_points).all()
+    # Through measure: the camera's frame is the environment's, its y down; the box's upper half a wall at 2 m (the
+    # fridge's front), its lower half a floor-like plane 0.5 m below the camera.
+    h, w, f = 120, 160, 100.0
+    u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+    rays = np.stack([(u - w / 2) / f, (v - h / 2) / f], axis=-1)
+    depth = np.full((h, w), 2.0, np.float32)
+    rows = np.arange(70, h)
+    depth[70:, :] = (0.5 * f / (rows - h / 2))[:, None]
+    depth[(depth < 1.0) | (depth > 3.0)] = np.nan  # the plane's near and far parts: outside the box's depth band
+    colour = np.full((h, w, 3), 150, np.uint8)
+    box = np.array([80.0, 60.0, 160.0, 120.0])
+    kept = measure(colour, depth, rays, box, np.eye(4), f, cfg, up=np.array([0.0, -1.0, 0.0]))
+    every = measure(colour, depth, rays, box, np.eye(4), f, cfg)
+    on_plane = lambda m: int((np.abs(m.surface[:, 1] - 0.5) < 0.02).sum())  # noqa: E731
+    assert on_plane(every) > 0 and on_plane(kept) == 0
+    assert kept.n_points > 0

@@ -152,8 +152,19 @@ def dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectCo
         start, end = float(secs[lo]), float(secs[hi])
     else:
         start = _reach_end(secs, e, lo, hi, True, cfg)
-        end = _reach_end(secs, e, lo, hi, False, cfg)
+        end = _reach_end(secs, _from_end(secs, tips, e, hi, cfg), lo, hi, False, cfg)
     return min(start, float(secs[i])), max(end, float(secs[i])), i
+
+
+def _from_end(secs: Array, tips: Array, e: Array, hi: int, cfg: DetectConfig) -> Array:
+    """The hand's distance from where it left the dwell ending at ``hi``: the median of its last ``dwell_end_s``;
+    ``e`` (from the dwell's middle) where that holds fewer than two samples."""
+    if cfg.dwell_end_s <= 0:
+        return e
+    end = (secs <= secs[hi]) & (secs >= secs[hi] - cfg.dwell_end_s)
+    if end.sum() < 2:
+        return e
+    return median_filter(np.linalg.norm(tips - np.median(tips[end], axis=0), axis=1), cfg.smooth_samples)
 
 
 _SURFACE_MAX = 3000  # surface points of one event, evenly subsampled

@@ -146,6 +146,8 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     # found first, in a pass of its own.
     skeleton = None if rec.skeleton_from_topic() else _optional_skeleton(rec)
     gap = int(cfg.recording.skeleton_max_gap_s * 1e9)
+    level = None if rec.image_plane else rec.levelling
+    up = None if level is None else level[2]  # the environment frame's up: the levelling's third row
     rows: list[tuple[Any, ...]] = []
     occ: list[tuple[int, Any, Any, Any]] = []
     surf: list[tuple[int, Any]] = []
@@ -163,7 +165,8 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
             if points_too and body is None and len(poses) and not rec.image_plane:  # (in the plane a hand covers what it holds)
                 body = np.concatenate([body_points(p) for p in poses])
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
-                        float(cam.k[0, 0]), cfg.select.measure, body, inner_boxes(box, kept, cfg.select.measure.inner_share)) \
+                        float(cam.k[0, 0]), cfg.select.measure, body, inner_boxes(box, kept, cfg.select.measure.inner_share),
+                        up) \
                 if points_too else UNMEASURED
             occ.append((len(rows), m.voxels, m.voxel_counts, m.voxel_centroids))
             surf.append((len(rows), m.surface))

@@ -92,7 +92,7 @@ def _background(hsv: NDArray[np.uint8], inner: tuple[int, int, int, int], outer:
 
 def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], rays: Array, box: Array,
             env_T_cam: Array, fx: float, cfg: MeasureConfig, body: Optional[Array] = None,
-            holes: Optional[Array] = None) -> Measurement:
+            holes: Optional[Array] = None, up: Optional[Array] = None) -> Measurement:
     """Colour and 3D of one detection (paper III-B-2), robust to background and occluders.
 
     Pixels of the background's colours (taken from a ring around the box) are
@@ -101,7 +101,8 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     and a hand in front. Points within ``cfg.body_radius_m`` of the
     demonstrator's body (``body``: points along the skeleton's bones, env
     frame) are the demonstrator, not the object; the pixels of other objects' boxes inside this one (``holes``:
-    K x 4, cx, cy, w, h) are those objects', unless too few pixels are left without them.
+    K x 4, cx, cy, w, h) are those objects', unless too few pixels are left without them. In a large box, with
+    ``up`` (env frame) known, the points of a support surface are left out (:func:`off_support`).
     """
     hgt, wid = colour.shape[:2]
     inner = box_bounds(box, wid, hgt)
@@ -152,10 +153,34 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
             points = apply(env_T_cam, np.stack([r[:, 0] * z, r[:, 1] * z, z], axis=1))
             if body is not None and len(body) and len(points):
                 points = points[_away_from(points, body, cfg.body_radius_m)]
+            if large and up is not None and len(points):
+                points = points[off_support(points @ up, cfg.support_share, cfg.support_band_m, cfg.min_points)]
     # Colour: foreground pixels vote, those with depth only when in the band.
     voters = fg & (in_band | ~np.isfinite(depth[y0:y1, x0:x1]) if depth is not None else fg)
     color = _vote(labels[voters]) or _vote(labels.ravel())
     return _summarise(color, points, cfg.voxel_size_m)
+
+
+def off_support(height: Array, share: float, band: float, min_points: int) -> NDArray[np.bool_]:
+    """Points off the support surfaces seen through a large box: each horizontal slab (``band`` either side of the
+    median height of its points) that holds at least ``share`` of them, the fullest first (a table top, then the
+    floor), while at least ``min_points`` are left. ``height``: each point's height along up (m)."""
+    keep = np.ones(len(height), bool)
+    if share <= 0 or band <= 0:
+        return keep
+    for _ in range(2):
+        h = height[keep]
+        if len(h) < min_points:
+            break
+        cells = np.floor(h / band).astype(np.int64)
+        uniq, counts = np.unique(cells, return_counts=True)
+        k = int(np.argmax(counts))
+        level = float(np.median(h[cells == uniq[k]]))
+        slab = keep & (np.abs(height - level) <= band)
+        if slab.sum() < share * len(h) or keep.sum() - slab.sum() < min_points:
+            break
+        keep &= ~slab
+    return keep
 
 
 def _away_from(points: Array, body: Array, radius: float) -> NDArray[np.bool_]:
