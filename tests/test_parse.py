@@ -92,6 +92,8 @@ def test_material_is_an_attribute_not_the_name(lp: LanguageParser) -> None:
     ("Putting two bars of soap in the trash can", ["put"], "soap"),  # a gerund opening the sentence
     ("wash the pink bar, put the pink bar in the cabinet", ["wash", "put"], "bar"),  # a quantity noun alone is itself
     ("Put an empty toilet paper roll on a toilet paper holder.", ["put"], "toilet paper"),  # a roll of it
+    ("Slice a potato with a knife in order to throw it away.", ["throw"], "potato"),  # purpose, and what "it" is
+    ("Go to the shelf in order to put the red cup on it.", ["put"], "cup"),
 ])
 def test_forms_that_people_write(lp: LanguageParser, text: str, verbs: list[str], name: str) -> None:
     result = lp.parse(text)

@@ -402,7 +402,7 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
     tasks: list[TaskCandidate] = []
     target: Optional[Target] = None
     for v in tokens:
-        if v.upos != "VERB" or v.dep in _NOT_INSTRUCTED:
+        if v.upos != "VERB" or (v.dep in _NOT_INSTRUCTED and not _purpose(tokens, v)):
             continue
         obj = _object(tree, kb, v)
         resolved = _resolve(tree, kb, obj, v, history) if obj is not None else None
@@ -415,6 +415,15 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
             if target is None and resolved is not None:
                 target = resolved
     return ParseResult(text, [t.verb for t in tasks], target, tasks, info)
+
+
+def _purpose(tokens: list[Token], v: Token) -> bool:
+    """A verb of purpose, "in order to V": what the demonstrator is to do, though parsed as a clause modifying
+    "order" (spaCy: acl). ("so as to V" is parsed as the adverbial clause it is.)"""
+    if v.head < 0:
+        return False
+    head = tokens[v.head]
+    return head.lemma == "order" and head.head >= 0 and tokens[head.head].lower == "in"
 
 
 def _antecedent(kb: ParseConfig, verb: Token, history: list[tuple[Target, Token, str]]) -> Target:
