@@ -133,6 +133,10 @@ select:
     # another detection (another class, scoring at least min_score) lying inside this box are left out of its colour
     # and 3D, when that one's area is at most this share of this one's; 0: none left out.
     inner_share: 0.5             # (float)
+    # In the image plane (no depth) the cells a detection occupies: sides, its silhouette's leftmost and rightmost
+    # cells in each row of cells (an opened door's pixels still cover where the door was, the body is there, not behind
+    # it; the silhouette's free side moves away from the handle); points, every cell its pixels cover.
+    plane_cells: sides           # (str) sides | points
     look:
       every_s: 2.0                # (float) a frame at least this often, wherever the hands are; 0: every frame
       near_scale: 2.0             # (float) and every frame where a hand tip's pixel lies in a box of the last frame looked at, the box scaled by this about its centre
@@ -244,6 +248,11 @@ detect:
   credible_dwell_s: 0.3        # (float) a candidate whose hand dwelt less than this is discounted in proportion: a passing hand closes on nothing
   strong_share: 0.6            # (float) of candidates sharing a dwell, those with this share of the best credibility compete on distance
   pair_overlap_s: 0.1          # (float) a release's dwell may begin this much before its grasp's ends (tracker jitter at the dwell's ends)
+  # When each step was said (its own message's log time, where the transcript came as several): a soft prior on the
+  # joint assignment of several steps, never a window. A pair's evidence is weighed by 1 - said_prior (1 - exp(-(d /
+  # said_scale_s)^2)), d its grasp's distance from the moment its step was said. 0: not used.
+  said_prior: 0.0              # (float)
+  said_scale_s: 3.0            # (float)
 
 encode:
   waypoint_spacing_m: 0.05     # (float) the pick-place trajectory is discretized to waypoints this far apart

@@ -120,6 +120,7 @@ class MeasureConfig:
     color_white_value: float
     points_for: str
     inner_share: float
+    plane_cells: str
     look: LookConfig
     ssd: SsdConfig
     onnx: OnnxConfig
@@ -190,6 +191,8 @@ class DetectConfig:
     credible_dwell_s: float
     strong_share: float
     pair_overlap_s: float
+    said_prior: float
+    said_scale_s: float
 
 
 @dataclass(frozen=True)
@@ -329,6 +332,7 @@ def _check_ranges(cfg: Config) -> None:
     choices = {"recording.hands": (cfg.recording.hands, ("auto", "mediapipe", "none")),
                "select.measure.detector": (cfg.select.measure.detector, ("auto", "recorded", "ssd-coco", "onnx")),
                "select.measure.points_for": (cfg.select.measure.points_for, ("target", "all")),
+               "select.measure.plane_cells": (cfg.select.measure.plane_cells, ("sides", "points")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
                "detect.visits": (cfg.detect.visits, ("auto", "every", "closest")),
                "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),

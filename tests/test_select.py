@@ -172,3 +172,21 @@ def test_a_large_boxs_support_surface_is_not_its_object() -> None:
     on_plane = lambda m: int((np.abs(m.surface[:, 1] - 0.5) < 0.02).sum())  # noqa: E731
     assert on_plane(every) > 0 and on_plane(kept) == 0
     assert kept.n_points > 0
+
+
+def test_in_the_image_plane_a_detection_occupies_its_silhouettes_sides() -> None:
+    """A fridge's pixels, in cells: with the door open they still cover the cells where the door was, but the
+    silhouette's free side has moved (the cells Eq. 1 sees emptied where the hand took the handle)."""
+    from foa_cli.stages.select.measure import Measurement, silhouette_sides
+
+    def fridge(left: int) -> Measurement:
+        cells = np.array([[x, y, 6] for y in range(2, 6) for x in range(left, 15)], dtype=np.int64)
+        counts = np.full(len(cells), 40, np.int64)
+        counts[0] = 3  # a cell with a few stray pixels is no side
+        return Measurement("white", np.zeros(3), int(counts.sum()), 0.5, cells, counts, cells * 0.15 + 0.075,
+                           np.zeros((0, 3)))
+
+    closed, opened = (silhouette_sides(fridge(left), 8) for left in (10, 8))
+    assert {tuple(c) for c in closed.voxels} == {(x, y, 6) for y in range(2, 6) for x in (10, 14)} - {(10, 2, 6)} | {(11, 2, 6)}
+    assert {tuple(c) for c in opened.voxels} == {(x, y, 6) for y in range(2, 6) for x in (8, 14)} - {(8, 2, 6)} | {(9, 2, 6)}
+    assert not ({tuple(c) for c in closed.voxels} & {tuple(c) for c in opened.voxels} & {(10, 3, 6), (10, 4, 6)})

@@ -50,6 +50,24 @@ def test_a_step_with_no_manipulation_after_the_one_before_is_left_empty(cfg: Con
     assert (one.grasp is None) != (two.grasp is None)  # the most steps filled in order: one of them
 
 
+def test_when_a_step_was_said_weighs_its_evidence_softly(cfg: Config) -> None:
+    """Two steps of one object, each manipulation as well evidenced: the second step said at 7 s takes the one
+    around it, the first the one before; said far from every manipulation, a step still gets one (never a window)."""
+    import dataclasses
+
+    first = [_event("grasp", 1.0, 1.5, 0.8), _event("release", 3.0, 3.5, 0.8)]
+    second = [_event("grasp", 6.0, 6.5, 0.8), _event("release", 8.0, 8.5, 0.8)]
+    third = [_event("grasp", 11.0, 11.5, 0.8), _event("release", 13.0, 13.5, 0.8)]
+    cands = first + second + third
+    prior = dataclasses.replace(cfg.detect, said_prior=0.5)
+    one, two = choose_sequence([cands, cands], prior, [int(0.5 * S), int(7.0 * S)])
+    assert (one.grasp, two.grasp) == (first[0], second[0])
+    one, two = choose_sequence([cands, cands], prior, [int(0.5 * S), int(12.0 * S)])
+    assert (one.grasp, two.grasp) == (first[0], third[0])
+    far = choose_sequence([first, first + second], prior, [int(60 * S), int(60 * S)])
+    assert far[0].grasp is first[0] and far[1].grasp is second[0]
+
+
 @pytest.fixture(scope="module")
 def two_steps(synth_recording: Callable[..., tuple[Path, dict[str, Any]]]) -> tuple[Path, dict[str, Any]]:
     # Our synthesizer: a pick-place, then another object's, after the demonstrator moved an object never named.

@@ -351,7 +351,20 @@ def choose(cands: list[Candidate], cfg: DetectConfig) -> GraspRelease:
     return GraspRelease(best(grasps), best(releases), cands)
 
 
-def choose_sequence(per_step: list[list[Candidate]], cfg: DetectConfig) -> list[GraspRelease]:
+def said_factor(p: tuple[Scored, Scored], said_ns: Optional[int], cfg: DetectConfig) -> float:
+    """How a pair's evidence is weighed by when its step was said (a soft prior, never a window): 1 where the
+    grasp is at that moment, falling smoothly with their distance d to 1 - ``said_prior`` far from it,
+    1 - w (1 - exp(-(d / said_scale_s)^2)). A step said as it is done is said as it begins, give or take
+    (people speak before, during and after); the grasp, not the pair's span, since a span from one
+    manipulation's grasp to a later one's release holds every moment between."""
+    if said_ns is None or cfg.said_prior <= 0:
+        return 1.0
+    d = abs(p[0][0].contact_start_ns - said_ns) / 1e9
+    return 1.0 - cfg.said_prior * (1.0 - float(np.exp(-((d / max(cfg.said_scale_s, 1e-9)) ** 2))))
+
+
+def choose_sequence(per_step: list[list[Candidate]], cfg: DetectConfig,
+                    said_ns: Optional[list[Optional[int]]] = None) -> list[GraspRelease]:
     """Each step's grasp and release, solved jointly: step k+1's grasp comes after step k's release.
 
     Of every assignment of one grasp-release pair (or none) to each step, in
@@ -359,7 +372,8 @@ def choose_sequence(per_step: list[list[Candidate]], cfg: DetectConfig) -> list[
     evidence (the sum of the pairs' credibilities, as :func:`choose` weighs
     one). Greedy choice could give the first step the second's manipulation
     of the same object; the joint one cannot. One step alone is :func:`choose`.
-    A step left without a consistent pair has neither event.
+    A step left without a consistent pair has neither event. ``said_ns``: when each step was said (its own
+    message's log time, where the transcript came as several; :func:`said_factor`).
     """
     if len(per_step) == 1:
         return [choose(per_step[0], cfg)]
@@ -380,6 +394,8 @@ def choose_sequence(per_step: list[list[Candidate]], cfg: DetectConfig) -> list[
                 continue
             s, r = best(k + 1, p[1][0].contact_end_ns)
             here = _pair_key(p)
+            if said_ns is not None and k < len(said_ns):
+                here = (round(here[0] * said_factor(p, said_ns[k], cfg), 6), here[1])
             total = (s[0] + 1, round(s[1] + here[0], 6), round(s[2] + here[1], 6))
             if total > result[0]:
                 result = (total, [p, *r])

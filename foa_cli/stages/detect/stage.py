@@ -17,6 +17,7 @@ from foa_cli.recording.reader import Recording
 from foa_cli.stages.detect.events import DEFINITION, Candidate, GraspRelease, candidates, choose_sequence, events, pairs
 from foa_cli.stages.detect.locations import Locations, locations
 from foa_cli.stages.parse.parser import Target
+from foa_cli.stages.parse.stage import read_parsed
 from foa_cli.stages.select.stage import Selected, read_selected
 
 
@@ -182,7 +183,7 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
             raise ArtifactError(f"{folder / artifacts.SELECT_NPZ}: not written with {artifacts.SELECT_JSON} beside it "
                                 "(another run); rerun foa select --force")
         masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
-        results, loc, tips = grasp_release_steps(rec, arrays, masks, cfg)
+        results, loc, tips = grasp_release_steps(rec, arrays, masks, cfg, _said_ns(rec, folder, len(masks)))
         steps = _step_events(rec, selected, results, cfg)
         # The top level: the first step found whole, else the first whose object is seen (select.json's target).
         seen = [k for k, st in enumerate(steps) if not (selected.steps and selected.steps[k].missing)] or [0]
@@ -208,8 +209,16 @@ def grasp_release(rec: Recording, arrays: dict[str, Any], mask: NDArray[np.bool_
     return results[0], loc, tips
 
 
-def grasp_release_steps(rec: Recording, arrays: dict[str, Any], masks: NDArray[np.bool_],
-                        cfg: Config) -> tuple[list[GraspRelease], Locations, dict[str, NDArray[np.float64]]]:
+def _said_ns(rec: Recording, folder: Path, steps: int) -> Optional[list[Optional[int]]]:
+    """When each step was said (parse.json's said_t, stamps), where the transcript came as several messages."""
+    said = read_parsed(folder).said_t
+    if said is None or len(said) != steps:
+        return None
+    return [None if t is None else rec.start_ns + int(round(t * 1e9)) for t in said]
+
+
+def grasp_release_steps(rec: Recording, arrays: dict[str, Any], masks: NDArray[np.bool_], cfg: Config,
+                        said_ns: Optional[list[Optional[int]]] = None) -> tuple[list[GraspRelease], Locations, dict[str, NDArray[np.float64]]]:
     """:func:`grasp_release` for each step's detections (``masks``: steps x detections), the steps' events
     assigned jointly in time order (events.choose_sequence); the locations are the first step's with any."""
     skeleton = rec.skeleton()
@@ -226,7 +235,7 @@ def grasp_release_steps(rec: Recording, arrays: dict[str, Any], masks: NDArray[n
                                                      level, len(masks)) if mask.any() else [])
     per_step = [found[mask.tobytes()] for mask in masks]
     loc = next((loc for (loc, _), mask in zip(per_step, masks) if mask.any()), per_step[-1][0])
-    return choose_sequence([c for _, c in per_step], cfg.detect), loc, tips
+    return choose_sequence([c for _, c in per_step], cfg.detect, said_ns), loc, tips
 
 
 def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease], cfg: Config) -> tuple[StepEvents, ...]:

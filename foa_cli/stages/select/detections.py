@@ -21,7 +21,7 @@ from foa_cli.errors import RecordingError
 from foa_cli.geometry import Array, apply, invert
 from foa_cli.recording.reader import Recording
 from foa_cli.recording.types import NUM_JOINTS, Frame, Skeleton
-from foa_cli.stages.select.measure import UNMEASURED, body_points, measure
+from foa_cli.stages.select.measure import UNMEASURED, body_points, measure, silhouette_sides
 
 Progress = Optional[Callable[[int], None]]
 
@@ -168,6 +168,8 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
                         float(cam.k[0, 0]), cfg.select.measure, body, inner_boxes(box, kept, cfg.select.measure.inner_share),
                         up) \
                 if points_too else UNMEASURED
+            if rec.image_plane and cfg.select.measure.plane_cells == "sides":
+                m = silhouette_sides(m, cfg.detect.min_voxel_points)
             occ.append((len(rows), m.voxels, m.voxel_counts, m.voxel_centroids))
             surf.append((len(rows), m.surface))
             rows.append((frame.stamp_ns, box.class_id, box.score, (box.cx, box.cy, box.w, box.h), m.color, m.xyz, m.n_points, m.extent,

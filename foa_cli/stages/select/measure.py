@@ -7,7 +7,7 @@ voxels it occupies and a sample of its surface.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import cv2
@@ -243,6 +243,25 @@ def _summarise(color: str, points: Array, voxel: float) -> Measurement:
     cells = np.stack([(uniq >> 42) - 2**20, ((uniq >> 21) & (2**21 - 1)) - 2**20, (uniq & (2**21 - 1)) - 2**20], axis=1)
     surface = points[np.linspace(0, len(points) - 1, min(len(points), SURFACE_POINTS)).astype(np.int64)]
     return Measurement(color, mean, len(points), extent, cells, counts, sums / counts[:, None], surface)
+
+
+def silhouette_sides(m: Measurement, min_points: int) -> Measurement:
+    """In the image plane: the cells a detection occupies are its silhouette's sides, the leftmost and rightmost
+    of the cells its pixels cover (with at least ``min_points`` of them) in each row of cells. Without depth an
+    opened door's pixels cover the cells where the door was (the body and its inside are there too, not behind
+    it), so the cells its pixels cover never empty when the door swings; the silhouette's free side does move,
+    away from where the hand took the handle. An object carried whole moves them all. The silhouette is the
+    box's foreground pixels (the background's colours left out), so a loose box does not move it."""
+    ok = np.flatnonzero(m.voxel_counts >= min_points)
+    if not len(ok):
+        return m
+    cells = m.voxels[ok]
+    keep: list[int] = []
+    for row in np.unique(cells[:, 1]):
+        at = np.flatnonzero(cells[:, 1] == row)
+        keep += sorted({int(at[np.argmin(cells[at, 0])]), int(at[np.argmax(cells[at, 0])])})
+    pick = ok[np.array(keep, dtype=np.int64)]
+    return replace(m, voxels=m.voxels[pick], voxel_counts=m.voxel_counts[pick], voxel_centroids=m.voxel_centroids[pick])
 
 
 # A detection of a class the target cannot be (select.measure.points_for: target): no colour, no 3D.

@@ -24,8 +24,11 @@ from foa_cli.stages.select.shape import round_shape
 
 def detections_key(rec: Recording, cfg: Config, detector: str, classes: Optional[frozenset[str]] = None) -> str:
     """What detections.npz depends on: the recording, the detector (resolved), select.measure, and the classes
-    whose detections have 3D points (None: all); not select.foa."""
+    whose detections have 3D points (None: all); not select.foa. In the image plane, detect.min_voxel_points too:
+    a silhouette's sides are of the cells holding that many of its pixels (measure.silhouette_sides)."""
     measure = {k: v for k, v in dataclasses.asdict(cfg.select.measure).items() if k not in ("detector", "points_for")}
+    if rec.image_plane:
+        measure["side_points"] = cfg.detect.min_voxel_points
     return artifacts.digest("detections", artifacts.DETECTIONS_SCHEMA, __version__, rec.fingerprint(), detector,
                             dataclasses.asdict(cfg.recording), measure, sorted(classes) if classes is not None else "all")
 
