@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 915d9e9a95db5c43
+inputs_sha256: 201aeac270360a43
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -24,8 +24,8 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007132759494
-    t: 7.132759
+    stamp_ns: 1760000007157759494
+    t: 7.157759
     location:
     - 9
     - -7
@@ -36,13 +36,13 @@ tasks:
     - 0.9756
   circle:
     centre:
-    - 1.5188
-    - -1.4998
-    - 0.9851
-    radius: 0.6807
+    - 1.5184
+    - -1.5003
+    - 0.9873
+    radius: 0.6814
     axis:
-    - -0.0116
-    - -0.0168
-    - -0.9998
-    angle: 1.1416
-    rms_m: 0.0078
+    - -0.0138
+    - -0.0195
+    - -0.9997
+    angle: 1.1697
+    rms_m: 0.0077

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 72147b789b2e2f70
+inputs_sha256: 7ef8b701f8a0d58a
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world

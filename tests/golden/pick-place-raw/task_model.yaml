@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 259a53dcbc1b1ae0
+inputs_sha256: 1cdca8142065b8ab
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
@@ -25,8 +25,8 @@ tasks:
     - -0.1767
     - 0.7922
   release:
-    stamp_ns: 1760000004689666667
-    t: 4.689667
+    stamp_ns: 1760000004699666667
+    t: 4.699667
     location:
     - 5
     - -3

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 7bac0c36c2dbf439
+inputs_sha256: 32c40ff2a891b90f
 recording: pick-place-spatial
 instruction: Okay, so I take the red apple and put it on the other side.
 frame: world
@@ -26,8 +26,8 @@ tasks:
     - 0.1816
     - 0.7891
   release:
-    stamp_ns: 1760000004814765420
-    t: 4.814765
+    stamp_ns: 1760000004879666667
+    t: 4.879667
     location:
     - 5
     - 2
@@ -58,6 +58,6 @@ tasks:
   - - 0.9147
     - 0.4345
     - 0.8126
-  - - 0.9168
-    - 0.4344
-    - 0.7854
+  - - 0.9241
+    - 0.4631
+    - 0.7987
