@@ -220,7 +220,8 @@ def _said_ns(rec: Recording, folder: Path, steps: int) -> Optional[list[Optional
 def grasp_release_steps(rec: Recording, arrays: dict[str, Any], masks: NDArray[np.bool_], cfg: Config,
                         said_ns: Optional[list[Optional[int]]] = None) -> tuple[list[GraspRelease], Locations, dict[str, NDArray[np.float64]]]:
     """:func:`grasp_release` for each step's detections (``masks``: steps x detections), the steps' events
-    assigned jointly in time order (events.choose_sequence); the locations are the first step's with any."""
+    assigned jointly in time order (events.choose_sequence; ``said_ns``: when each step was said, its soft
+    prior); the locations are the first step's with any."""
     skeleton = rec.skeleton()
     tips = {"left": skeleton.joint(cfg.recording.handtip_left), "right": skeleton.joint(cfg.recording.handtip_right)}
     level = rec.levelling
