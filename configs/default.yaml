@@ -143,6 +143,7 @@ select:
       near_score: 0.3             # (float) boxes scoring at least this count for that (of the classes the target may be, with points_for: target; never a person's)
       coarse_share: 0.25          # (float) near a box this large a share of the frame's width or height the coarse passes run too; near a smaller one the native pass alone
       linger_s: 1.0               # (float) and it goes on looking so for this long after the hand was last near: the existence after a release is seen where the hand left it
+      remember_s: 2.0             # (float) the boxes of every frame looked at within this long count for "near", not the last frame's alone: a detector's score flickers, and one look without the target's box left the hand unwatched until the next every_s (a grasp missed)
     ssd:                          # the built-in SSD-MobileNetV2 (COCO) through OpenCV's DNN module
       input_width: 960            # (int) network input, 16:9. At 534x300 it found no cup, apple or orange in a 960x540 scene where 960x540 finds all three in every frame, at about the cost of 534x300 plus two hand crops
       input_height: 540           # (int)

@@ -90,6 +90,7 @@ class LookConfig:
     near_score: float
     coarse_share: float
     linger_s: float
+    remember_s: float
 
 
 @dataclass(frozen=True)

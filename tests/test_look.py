@@ -9,7 +9,7 @@ from foa_cli.detectors import Box
 from foa_cli.stages.select.detections import near_box, worth_a_look
 
 S = 1_000_000_000
-CFG = LookConfig(every_s=2.0, near_scale=2.0, near_score=0.3, coarse_share=0.25, linger_s=1.0)
+CFG = LookConfig(every_s=2.0, near_scale=2.0, near_score=0.3, coarse_share=0.25, linger_s=1.0, remember_s=2.0)
 SIZE = (960, 540)
 CUP = Box("cup", 0.8, 500.0, 300.0, 40.0, 50.0)
 FRIDGE = Box("refrigerator", 0.9, 200.0, 270.0, 300.0, 500.0)
@@ -50,5 +50,5 @@ def test_the_demonstrators_own_box_weak_boxes_and_other_classes_are_no_reason_to
 
 
 def test_every_s_zero_looks_at_every_frame() -> None:
-    cfg = LookConfig(every_s=0.0, near_scale=2.0, near_score=0.3, coarse_share=0.25, linger_s=1.0)
+    cfg = LookConfig(every_s=0.0, near_scale=2.0, near_score=0.3, coarse_share=0.25, linger_s=1.0, remember_s=2.0)
     assert all(worth_a_look(k * S // 5, 0, None, None, cfg) is True for k in range(1, 10))

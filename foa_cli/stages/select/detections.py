@@ -98,8 +98,8 @@ def worth_a_look(stamp_ns: int, last_ns: Optional[int], near: Optional[bool], la
     """Whether a network detector looks at the frame at ``stamp_ns`` (select.measure.look), and how.
 
     With every pass when it has not looked for ``every_s`` (``last_ns``: when
-    it last did). Also where a hand is near an object it found in the last
-    frame it looked at (``near``, from :func:`near_box`): where and when a
+    it last did). Also where a hand is near an object it found in the frames
+    it looked at within ``remember_s`` (``near``, from :func:`near_box`): where and when a
     manipulation can begin; with the coarse passes only when that object is
     large, since they are for objects too large for the native pass. And so
     for ``linger_s`` after a hand was last near (``last_near``: when, and
@@ -140,7 +140,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
     crops = detector == "ssd-coco" and cfg.select.measure.ssd.hand_crops  # only ssd-coco looks around the hands
     scheduled = detectors.kind(detector).network and cfg.select.measure.look.every_s > 0
     last_ns: Optional[int] = None
-    last_boxes: list[Box] = []
+    recent: list[tuple[int, list[Box]]] = []  # the frames looked at within look.remember_s, and their boxes
     last_near: Optional[tuple[int, bool]] = None  # when a hand was last near a box, and whether a large one
     # The recording's own skeleton comes with each frame, from the pass that reads the frames; MediaPipe's is
     # found first, in a pass of its own.
@@ -185,7 +185,10 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
         hands = _hands_px(rec, poses, invert(env_T_cam)) if crops or scheduled else np.zeros((0, 2))
         coarse: Optional[bool] = True
         if scheduled:
-            near = near_box(hands, last_boxes, (cam.width, cam.height), cfg.select.measure.look, classes)
+            keep_ns = int(cfg.select.measure.look.remember_s * 1e9)
+            recent = [(t, b) for t, b in recent if frame.stamp_ns - t <= keep_ns] or recent[-1:]
+            boxes = [b for _, bs in recent for b in bs]
+            near = near_box(hands, boxes, (cam.width, cam.height), cfg.select.measure.look, classes)
             coarse = worth_a_look(frame.stamp_ns, last_ns, near, last_near, cfg.select.measure.look)
             if coarse is None and rec.image_plane:  # every frame, with the native pass at least: in the image
                 coarse = False  # plane the boxes are all there is to go on (the paper's 2D run looked at every frame)
@@ -193,7 +196,8 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
         if coarse is None:
             skipped = (frame, env_T_cam, poses, hands)
         else:
-            last_ns, last_boxes, skipped = frame.stamp_ns, look(frame, env_T_cam, poses, hands, coarse), None
+            last_ns, skipped = frame.stamp_ns, None
+            recent.append((frame.stamp_ns, look(frame, env_T_cam, poses, hands, coarse)))
         if progress:
             progress(i + 1)
     if skipped is not None:  # the last frame is always looked at: the existence after a release late in the recording needs it

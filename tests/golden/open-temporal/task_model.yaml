@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 6d627b906f845b63
+inputs_sha256: 5adfb892529cf0e4
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 201aeac270360a43
+inputs_sha256: e2efe7b01abd5a5a
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -24,16 +24,16 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007157759494
-    t: 7.157759
+    stamp_ns: 1760000007162540233
+    t: 7.16254
     location:
     - 9
-    - -7
+    - -6
     - 6
     position:
-    - 1.4844
-    - -0.9847
-    - 0.9756
+    - 1.484
+    - -0.8346
+    - 0.9758
   circle:
     centre:
     - 1.5184

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 7ef8b701f8a0d58a
+inputs_sha256: dc3540520645a1ab
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -25,14 +25,14 @@ tasks:
     - -0.0978
     - 0.8001
   release:
-    stamp_ns: 1760000004917494498
-    t: 4.917494
+    stamp_ns: 1760000004917540096
+    t: 4.91754
     location:
     - 5
     - 2
     - 5
     position:
-    - 0.7829
+    - 0.783
     - 0.4427
     - 0.8002
   waypoints:
