@@ -129,8 +129,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmpd = Path(tmp)
         for label, path, seconds in (("1 min", one, 60.0), ("5 min", five, 300.0)) if "kinect" in parts else ():
-            bare, _ = _timed(lambda: _bare_stream(path))
-            read, n = _timed(lambda: _foa_read(path))
+            bare, _ = _timed(lambda p=path: _bare_stream(p))
+            read, n = _timed(lambda p=path: _foa_read(p))
             stages, _ = _stage_times(path, tmpd / label.replace(" ", ""), "recorded")  # select includes detect+measure
             pipeline = sum(stages.values())
             wall, rss = _run_rss(["run", str(path), "-o", str(tmpd / f"run-{label[0]}"), "--force"])

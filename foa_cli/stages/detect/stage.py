@@ -183,7 +183,8 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
             raise ArtifactError(f"{folder / artifacts.SELECT_NPZ}: not written with {artifacts.SELECT_JSON} beside it "
                                 "(another run); rerun foa select --force")
         masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
-        results, loc, tips = grasp_release_steps(rec, arrays, masks, cfg, _said_ns(rec, folder, len(masks)))
+        said = _said_ns(rec, folder, len(masks)) if cfg.detect.said_prior > 0 else None
+        results, loc, tips = grasp_release_steps(rec, arrays, masks, cfg, said)
         steps = _step_events(rec, selected, results, cfg)
         # The top level: the first step found whole, else the first whose object is seen (select.json's target).
         seen = [k for k, st in enumerate(steps) if not (selected.steps and selected.steps[k].missing)] or [0]
