@@ -82,6 +82,10 @@ def test_position_and_size(lp: LanguageParser) -> None:
     assert small is not None and small.attributes == {"color": "red", "size": "small"}
 
 
+def test_one_with_nothing_before_names_no_object_by_its_colour(lp: LanguageParser) -> None:
+    assert lp.parse("Put the red one on the shelf.").target is None  # the red what: nothing said names it
+
+
 def test_material_is_an_attribute_not_the_name(lp: LanguageParser) -> None:
     knife = lp.parse("Put a large metal knife in the sink.").target
     assert knife is not None and knife.name == "knife" and knife.attributes == {"size": "large", "material": "metal"}
@@ -94,6 +98,9 @@ def test_material_is_an_attribute_not_the_name(lp: LanguageParser) -> None:
     ("Put an empty toilet paper roll on a toilet paper holder.", ["put"], "toilet paper"),  # a roll of it
     ("Slice a potato with a knife in order to throw it away.", ["throw"], "potato"),  # purpose, and what "it" is
     ("Go to the shelf in order to put the red cup on it.", ["put"], "cup"),
+    ("get ladle, wash it, return it to wooden table", ["get", "wash", "return"], "ladle"),  # articles dropped
+    ("pick up mug, put in microwave", ["pick", "put"], "mug"),
+    ("Place remote one and two on the sofa seat.", ["place"], "remote"),  # "one" a numeral, not a pronoun
 ])
 def test_forms_that_people_write(lp: LanguageParser, text: str, verbs: list[str], name: str) -> None:
     result = lp.parse(text)
@@ -121,7 +128,7 @@ def test_accuracy_on_our_labelled_set(lp: LanguageParser) -> None:
 def test_accuracy_on_alfred(lp: LanguageParser) -> None:
     items = load_alfred(ALFRED)
     assert len(items) == 555
-    assert score(lp, items).accuracy("target") >= 0.96
+    assert score(lp, items).accuracy("target") >= 0.97
 
 
 def test_stanza_without_models_says_how_to_install(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:

@@ -441,7 +441,7 @@ def _resolve(tree: Tree, kb: ParseConfig, obj: Token, verb: Token, history: list
     if obj.lower in _REFERRING or obj.lemma == "one" or obj.upos == "PRON":
         antecedent = _antecedent(kb, verb, history) if history else _preceding_noun(tree, kb, obj)
         if antecedent is None:
-            return None
+            return _numbered(tree, obj)
         own = _attributes(tree, kb, obj, obj, verb)
         return Target(antecedent.name, {**antecedent.attributes, **own}, antecedent.part)
     name, part, carrier = _name(tree, kb, obj)
@@ -452,6 +452,19 @@ def _resolve(tree: Tree, kb: ParseConfig, obj: Token, verb: Token, history: list
         antecedent = history[-1][0]
         return Target(antecedent.name, {**antecedent.attributes, **own}, antecedent.part)
     return Target(name, own, part)
+
+
+def _numbered(tree: Tree, obj: Token) -> Optional[Target]:
+    """"one" that refers to nothing said before is a numeral naming one of several, its modifier the object
+    ("place remote one and two on the seat", taggers reading the bare noun as an adjective): None when the
+    modifier is an attribute ("the red one" with nothing before it names no object)."""
+    if obj.lemma != "one":
+        return None
+    mods = [c for c in tree.children(obj, "amod", "compound", "nmod") if c.i < obj.i and c.upos in ("ADJ", "NOUN", "PROPN")]
+    words = [c.lower for c in sorted(mods, key=lambda c: c.i)]
+    if not words or any(w in COLOR_LABELS or w in SIZES or w in POSITIONS or w in MATERIALS for w in words):
+        return None
+    return Target(" ".join(words), {})
 
 
 def _preceding_noun(tree: Tree, kb: ParseConfig, obj: Token) -> Optional[Target]:
@@ -471,11 +484,45 @@ class LanguageParser:
         self.kb = kb
 
     def parse_many(self, texts: list[str]) -> list[ParseResult]:
-        """ParseResults of ``texts``, in order."""
+        """ParseResults of ``texts``, in order.
+
+        Telegraphic speech drops the articles ("get ladle, wash it, return it
+        to the table"), and a tagger then reads the bare noun after the verb
+        as an adjective, so the verb has no object. Where a task verb's next
+        word is a bare adjective or adverb and the instruction names no
+        target, it is parsed again with "the" before that word.
+        """
         prepared = [prepare(t, self.kb) for t in texts]
         parsed = self.backend.parse([p for p, _ in prepared])
-        return [analyse(text, toks, names, self.kb, self.backend.info)
-                for text, (_, names), toks in zip(texts, prepared, parsed)]
+        results = [analyse(text, toks, names, self.kb, self.backend.info)
+                   for text, (_, names), toks in zip(texts, prepared, parsed)]
+        again = {i: fixed for i, ((text, names), toks, r) in enumerate(zip(prepared, parsed, results))
+                 if r.target is None and (fixed := _articled(text, names, toks, self.kb)) is not None}
+        if again:
+            redone = self.backend.parse([text for text, _ in again.values()])
+            for (i, (_, names)), toks in zip(again.items(), redone):
+                retry = analyse(texts[i], toks, names, self.kb, self.backend.info)
+                if retry.target is not None:
+                    results[i] = retry
+        return results
 
     def parse(self, text: str) -> ParseResult:
         return self.parse_many([text])[0]
+
+
+def _articled(text: str, names: dict[int, str], tokens: list[Token], kb: ParseConfig) -> Optional[tuple[str, dict[int, str]]]:
+    """Prepared ``text`` (and its names' offsets) with "the" before the bare word that follows a task verb (and its
+    particle) where the tagger read that word as an adjective or adverb ("get ladle": ladle/ADJ); None where there is none."""
+    for k, t in enumerate(tokens):
+        if t.upos != "VERB" or t.lemma not in kb.verbs:
+            continue
+        n = k + 1
+        while n < len(tokens) and tokens[n].dep in ("compound:prt", "prt"):
+            n += 1
+        if n < len(tokens) and tokens[n].upos in ("ADJ", "ADV") and tokens[n].dep in ("acomp", "advmod", "amod", "oprd", "xcomp", "obj"):
+            nxt = tokens[n]
+            if nxt.lower in _DIRECTIONS or nxt.lower in COLOR_LABELS or nxt.lower in SIZES or nxt.lower in POSITIONS:
+                continue
+            shifted = {(o + 4 if o >= nxt.idx else o): name for o, name in names.items()}
+            return text[: nxt.idx] + "the " + text[nxt.idx:], shifted
+    return None
