@@ -53,3 +53,22 @@ def test_ssd_coco_calls_the_drawn_fridge_a_refrigerator_in_its_coarse_pass() -> 
 def test_a_coarse_input_that_is_not_a_width_and_height_is_refused() -> None:
     with pytest.raises(ConfigError, match=r"select.measure.ssd.coarse_inputs: each entry is \[width, height\]"):
         load_config(overrides=("select.measure.ssd.coarse_inputs=[[534]]",))
+
+
+@pytest.mark.parametrize("colour", ["white", "blue", "green"])
+def test_a_photographed_twin_in_another_colour_is_drawn_in_it(colour: str) -> None:
+    """One photograph stands for a class; a twin of another colour (the moved distractor) must not look like it."""
+    import cv2
+
+    from foa_cli.stages.select.measure import COLOR_LABELS, pixel_labels
+
+    cfg = load_config().select.measure
+
+    def votes(image: np.ndarray) -> dict[str, int]:
+        opaque = image[..., 3] > 128
+        labels = pixel_labels(cv2.cvtColor(np.ascontiguousarray(image[..., :3]), cv2.COLOR_BGR2HSV), cfg)[opaque]
+        return {name: int((labels == k).sum()) for k, name in enumerate(COLOR_LABELS)}
+
+    own, twin = votes(record._sprite("cup", "red")), votes(record._sprite("cup", colour))
+    assert max(own, key=lambda k: own[k]) == "red"
+    assert twin[colour] > twin["red"] and twin[colour] > own[colour]

@@ -34,6 +34,7 @@ from foa_cli.recording.writer import (
 from foa_cli.synth import demo as demo_mod
 from foa_cli.synth import fronts, tracker
 from foa_cli.synth.render import Buffers, Camera, Primitive, draw, empty_buffers, shade
+from foa_cli.synth.scene import COLOURS_BGR
 
 BASE_NS = 1_760_000_000_000_000_000
 PERSON_ID, BYSTANDER_ID, TABLE_ID = 90, 91, 99
@@ -195,14 +196,41 @@ def _camera_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], se
             yield log + 60_000_000, "/detections", "vision_msgs/Detection2DArray", _detections(d, buf, rng, stamp)
 
 
-_SPRITES: dict[str, np.ndarray] = {}
+_SPRITES: dict[tuple[str, str], np.ndarray] = {}
 
 
-def _sprite(klass: str) -> np.ndarray:
-    if klass not in _SPRITES:
+def _sprite(klass: str, colour: str) -> np.ndarray:
+    """The photograph of ``klass`` (BGRA), its own colour's pixels turned ``colour`` where that is another.
+
+    One photograph stands for every object of its class, so a twin in another colour (the moved condition's
+    distractor, a white cup beside the red one) needs its picture recoloured, or the verbal FoA's colour cannot
+    tell them apart and the condition measures nothing: the pixels of the photograph's own hue (within 12 of
+    OpenCV's 180) take the colour's hue, or lose their saturation and lighten (white) or darken (black). Other
+    hues (the coffee in the cup, a highlight) stay.
+    """
+    key = (klass, colour)
+    if key not in _SPRITES:
         path = Path(__file__).resolve().parent / "sprites" / f"{klass}.png"
-        _SPRITES[klass] = np.asarray(cv2.imread(str(path), cv2.IMREAD_UNCHANGED))
-    return _SPRITES[klass]
+        image = np.asarray(cv2.imread(str(path), cv2.IMREAD_UNCHANGED))
+        own = demo_mod.PHOTO_KINDS[klass][2][0]
+        if colour != own and colour in COLOURS_BGR:
+            hsv = cv2.cvtColor(np.ascontiguousarray(image[..., :3]), cv2.COLOR_BGR2HSV).astype(np.int32)
+            own_hue = int(cv2.cvtColor(np.uint8([[COLOURS_BGR[own]]]), cv2.COLOR_BGR2HSV)[0, 0, 0])
+            gap = np.abs(hsv[..., 0] - own_hue)
+            mask = (np.minimum(gap, 180 - gap) <= 12) & (hsv[..., 1] >= 64)
+            if colour == "white":
+                hsv[..., 1] = np.where(mask, hsv[..., 1] // 10, hsv[..., 1])
+                hsv[..., 2] = np.where(mask, 255 - (255 - hsv[..., 2]) // 4, hsv[..., 2])
+            elif colour == "black":
+                hsv[..., 1] = np.where(mask, hsv[..., 1] // 3, hsv[..., 1])
+                hsv[..., 2] = np.where(mask, hsv[..., 2] // 5, hsv[..., 2])
+            else:
+                hue = int(cv2.cvtColor(np.uint8([[COLOURS_BGR[colour]]]), cv2.COLOR_BGR2HSV)[0, 0, 0])
+                hsv[..., 0] = np.where(mask, hue, hsv[..., 0])
+            image = image.copy()
+            image[..., :3] = cv2.cvtColor(hsv.astype(np.uint8), cv2.COLOR_HSV2BGR)
+        _SPRITES[key] = image
+    return _SPRITES[key]
 
 
 def paste_photos(colour: np.ndarray, cam: Camera, buf: Buffers, d: demo_mod.Demo, t: float) -> None:
@@ -218,7 +246,7 @@ def paste_photos(colour: np.ndarray, cam: Camera, buf: Buffers, d: demo_mod.Demo
         uv, _ = cv2.projectPoints(cam_p[None, :], np.zeros(3), np.zeros(3), cam.k, cam.d)
         u, v = uv[0, 0]
         half = cam.k[0, 0] * radius * 1.15 / cam_p[2]
-        sprite = _sprite(obj.class_id)
+        sprite = _sprite(obj.class_id, obj.colour)
         scale = 2 * half / max(sprite.shape[:2])
         sw, sh = max(2, int(sprite.shape[1] * scale)), max(2, int(sprite.shape[0] * scale))
         x0, y0 = int(u - sw / 2), int(v + half - sh)
