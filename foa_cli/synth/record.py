@@ -199,6 +199,11 @@ def _camera_stream(d: demo_mod.Demo, opts: SynthOptions, r: dict[str, Array], se
 _SPRITES: dict[tuple[str, str], np.ndarray] = {}
 
 
+def _hue(bgr: tuple[int, int, int]) -> int:
+    """OpenCV's 8-bit hue (0..179) of one BGR colour."""
+    return int(cv2.cvtColor(np.array([[bgr]], dtype=np.uint8), cv2.COLOR_BGR2HSV)[0, 0, 0])
+
+
 def _sprite(klass: str, colour: str) -> np.ndarray:
     """The photograph of ``klass`` (BGRA), its own colour's pixels turned ``colour`` where that is another.
 
@@ -215,7 +220,7 @@ def _sprite(klass: str, colour: str) -> np.ndarray:
         own = demo_mod.PHOTO_KINDS[klass][2][0]
         if colour != own and colour in COLOURS_BGR:
             hsv = cv2.cvtColor(np.ascontiguousarray(image[..., :3]), cv2.COLOR_BGR2HSV).astype(np.int32)
-            own_hue = int(cv2.cvtColor(np.uint8([[COLOURS_BGR[own]]]), cv2.COLOR_BGR2HSV)[0, 0, 0])
+            own_hue = _hue(COLOURS_BGR[own])
             gap = np.abs(hsv[..., 0] - own_hue)
             mask = (np.minimum(gap, 180 - gap) <= 12) & (hsv[..., 1] >= 64)
             if colour == "white":
@@ -225,7 +230,7 @@ def _sprite(klass: str, colour: str) -> np.ndarray:
                 hsv[..., 1] = np.where(mask, hsv[..., 1] // 3, hsv[..., 1])
                 hsv[..., 2] = np.where(mask, hsv[..., 2] // 5, hsv[..., 2])
             else:
-                hue = int(cv2.cvtColor(np.uint8([[COLOURS_BGR[colour]]]), cv2.COLOR_BGR2HSV)[0, 0, 0])
+                hue = _hue(COLOURS_BGR[colour])
                 hsv[..., 0] = np.where(mask, hue, hsv[..., 0])
             image = image.copy()
             image[..., :3] = cv2.cvtColor(hsv.astype(np.uint8), cv2.COLOR_HSV2BGR)
