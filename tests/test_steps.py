@@ -63,6 +63,9 @@ def test_a_shorter_name_may_say_the_same_object() -> None:
     ("Turn around and walk to the desk. Pick up the book. Turn left and take two steps. Put the book on the bed.",
      [("pick-place", "book")]),
     ("Pick up the black cup. Pick up the white cup.", [("pick-place", "cup"), ("pick-place", "cup")]),
+    # "bag" is a quantity noun ("a bag of chips"), but what is closed is the bag itself
+    ("Pick up the water bottle and put it into the bag, and then close the bag.",
+     [("pick-place", "water bottle"), ("rotate-linkage", "bag")]),
 ])
 def test_the_parser_lists_the_steps_in_order(lp: LanguageParser, text: str, steps: list[tuple[str, str]]) -> None:
     got = lp.parse(text)

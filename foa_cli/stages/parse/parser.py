@@ -447,7 +447,8 @@ def _resolve(tree: Tree, kb: ParseConfig, obj: Token, verb: Token, history: list
     name, part, carrier = _name(tree, kb, obj)
     own = _attributes(tree, kb, obj, carrier, verb)
     if name is None:  # "a slice": of what was named before; with nothing before, the word itself ("the pink bar")
-        if not history:
+        # What is opened or closed is a container, not a quantity of something: "close the bag" closes the bag.
+        if not history or kb.verbs.get(verb.lemma) in ("rotate-linkage", "slide"):
             return Target(obj.lemma, own)
         antecedent = history[-1][0]
         return Target(antecedent.name, {**antecedent.attributes, **own}, antecedent.part)
