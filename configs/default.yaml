@@ -194,7 +194,7 @@ select:
     slice_half_m: 0.02         # (float) the cylinder's circle: the depth points this far above and below the slice's height
     slice_top_m: 0.01          # (float) the object's top this deep is left out of the slice (a rim or lid seen from above)
     min_points: 20             # (int) points a shape needs to be fitted
-    max_radius_m: 0.15         # (float) a shape is round if it is at most this wide (what one hand grasps) ...
+    max_radius_m: 0.15         # (float) a shape is round if it is at most this wide (what one hand grasps), its points seen at most twice this across (a microwave's front, its handle's bump fitting a small circle, is not) ...
     max_ratio: 1.6             # (float) ... and at most this many times the half-width of the points on it (a flat face fits a far wider one)
     tolerance_m: 0.004         # (float) a point lies on a shape within this (a depth camera's noise at 1-2 m; a detector's box holds more than its object)
     iterations: 200            # (int) RANSAC samples tried per shape (drawn with a fixed seed: the same points give the same shape)

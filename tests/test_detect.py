@@ -241,6 +241,21 @@ def test_a_cups_seen_arc_gives_its_round_section_and_a_door_none(cfg: Config) ->
     assert apple is not None and len(apple.centre) == 3 and apple.radius == pytest.approx(0.04, abs=0.003)
 
 
+def test_a_microwaves_front_with_a_round_handle_is_not_round(cfg: Config) -> None:
+    """The handle's bump fits a small circle that holds enough of the front's points, but no object one hand
+    grasps is seen 40 cm wide: the surface rule must not take the handle for a cup (it took the crossing 0.25 s late)."""
+    from foa_cli.stages.select.shape import round_shape
+
+    rng = np.random.default_rng(2)
+    cam = np.zeros(3)
+    front = np.column_stack([np.full(300, 1.2), rng.uniform(-0.2, 0.2, 300), rng.uniform(0.7, 0.9, 300)])
+    theta = rng.uniform(-1.3, 1.3, 700)  # a handle 2 cm in radius standing 4 cm out of the front
+    handle = np.column_stack([1.16 - 0.02 * np.cos(theta), 0.15 + 0.02 * np.sin(theta), rng.uniform(0.7, 0.9, 700)])
+    points = np.concatenate([front, handle]) + rng.normal(0, 0.001, (1000, 3))
+    assert round_shape(handle + rng.normal(0, 0.001, handle.shape), cam, 0.8, cfg.select.shape) is not None  # alone, it is
+    assert round_shape(points, cam, 0.8, cfg.select.shape) is None
+
+
 def _shifted_hold(shift_s: float, depart_s: float) -> tuple[np.ndarray, np.ndarray]:
     """A hand tip at 15 Hz: a reach into a hold at the origin's side, the tracker's tip shifting 2.5 cm within the
     hold at ``shift_s`` (an inferred joint drifting off, as a real tracker's does), the departure at ``depart_s``."""

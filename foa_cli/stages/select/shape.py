@@ -122,7 +122,7 @@ def round_shape(points: Array, cam: Array, height: float, cfg: ShapeConfig) -> O
     band = body[np.abs(body[:, 2] - height) <= cfg.slice_half_m]
     best: Optional[tuple[int, float, Shape]] = None
     for seen, dims in ((band, 2), (body, 3)):
-        if len(seen) < cfg.min_points or (fit := fit_robust(seen[:, :dims], cfg)) is None:
+        if len(seen) < cfg.min_points or _wide(seen, cam, cfg) or (fit := fit_robust(seen[:, :dims], cfg)) is None:
             continue
         centre, radius, residual, _ = fit
         # The points on the shape, of all of them: a cylinder's wall at every height, a sphere's surface.
@@ -137,6 +137,18 @@ def round_shape(points: Array, cam: Array, height: float, cfg: ShapeConfig) -> O
         if best is None or (len(on), -residual) > best[:2]:
             best = (len(on), -residual, shape)
     return best[2] if best is not None else None
+
+
+def _wide(seen: Array, cam: Array, cfg: ShapeConfig) -> bool:
+    """Whether the points are seen wider across than a round object that one hand grasps can be (``max_radius_m``
+    either side of its axis): a microwave's front at the hand's height, its handle's bump fitting a small circle."""
+    view = np.median(seen[:, :2], axis=0) - cam[:2]
+    dist = float(np.linalg.norm(view))
+    if dist < 1e-6:
+        return False
+    across = seen[:, :2] @ (np.array([-view[1], view[0]]) / dist)
+    lo, hi = np.percentile(across, [2, 98])  # a few stray points at a box's edge do not widen it
+    return float(hi - lo) > 2 * cfg.max_radius_m
 
 
 def _round(centre: Array, radius: float, on: Array, cam: Array, cfg: ShapeConfig) -> bool:
