@@ -63,15 +63,34 @@ def _foa_read(path: Path) -> int:
     return sum(1 for _ in rec.frames())
 
 
+# The child reports its own peak: its /proc/self/status VmHWM as it exits. A child's ru_maxrss (wait4, getrusage)
+# also holds the memory of the process it was forked from, taken at exec: forked from this bench, which has just
+# run a 5-minute recording's stages in-process, it read 610 MB where the same run alone peaks at 560 MB.
+_PEAK = (
+    "import atexit, os, sys\n"
+    "def _peak():\n"
+    "    with open('/proc/self/status') as f:\n"
+    "        kb = next(int(line.split()[1]) for line in f if line.startswith('VmHWM:'))\n"
+    "    with open(os.environ['FOA_BENCH_PEAK'], 'w') as out:\n"
+    "        out.write(str(kb * 1024))\n"
+    "atexit.register(_peak)\n"
+    "sys.argv[0] = 'foa'\n"
+    "from foa_cli.cli import main\n"
+    "main()\n"
+)
+
+
 def _run_rss(args: list[str]) -> tuple[float, int]:
     """Wall time and peak RSS (bytes) of one `foa` process."""
-    t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "foa_cli", *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    elapsed = time.perf_counter() - t0
-    if status != 0:
-        raise SystemExit(f"foa {' '.join(args)} failed: {proc.stderr.read().decode() if proc.stderr else ''}")
-    return elapsed, usage.ru_maxrss * 1024
+    with tempfile.TemporaryDirectory() as tmp:
+        peak = Path(tmp) / "peak"
+        t0 = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-c", _PEAK, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                              env={**os.environ, "FOA_BENCH_PEAK": str(peak)})
+        elapsed = time.perf_counter() - t0
+        if proc.returncode != 0:
+            raise SystemExit(f"foa {' '.join(args)} failed: {proc.stderr.decode()}")
+        return elapsed, int(peak.read_text())
 
 
 def _stage_times(path: Path, out: Path, detector: str) -> tuple[dict[str, float], bool]:
