@@ -63,6 +63,12 @@ def test_no_instruction_has_no_target(lp: LanguageParser) -> None:
     assert result.verbs == [] and result.target is None and result.tasks == []
 
 
+@pytest.mark.parametrize("text", ["Get ready.", "Move closer.", "Pick up slowly."])
+def test_a_task_verb_with_an_adjective_or_adverb_names_nothing(lp: LanguageParser, text: str) -> None:
+    """The telegraphic reparse ("get ladle") must not make a target of a word that is no noun."""
+    assert lp.parse(text).target is None
+
+
 def test_part_nouns_target_the_whole(lp: LanguageParser) -> None:
     result = lp.parse("Open the door of the fridge.")
     assert result.target is not None and (result.target.name, result.target.part) == ("fridge", "door")

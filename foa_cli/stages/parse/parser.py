@@ -500,8 +500,12 @@ class LanguageParser:
         again = {i: fixed for i, ((text, names), toks, r) in enumerate(zip(prepared, parsed, results))
                  if r.target is None and (fixed := _articled(text, names, toks, self.kb)) is not None}
         if again:
-            redone = self.backend.parse([text for text, _ in again.values()])
-            for (i, (_, names)), toks in zip(again.items(), redone):
+            redone = self.backend.parse([text for text, _, _ in again.values()])
+            for (i, (_, names, at)), toks in zip(again.items(), redone):
+                # Only a word that the article makes a noun was one ("get the ladle"); "get ready", "move closer"
+                # and "pick up slowly" stay an adjective and adverbs, and name nothing.
+                if not any(t.idx == at and t.upos in ("NOUN", "PROPN") for t in toks):
+                    continue
                 retry = analyse(texts[i], toks, names, self.kb, self.backend.info)
                 if retry.target is not None:
                     results[i] = retry
@@ -511,9 +515,10 @@ class LanguageParser:
         return self.parse_many([text])[0]
 
 
-def _articled(text: str, names: dict[int, str], tokens: list[Token], kb: ParseConfig) -> Optional[tuple[str, dict[int, str]]]:
-    """Prepared ``text`` (and its names' offsets) with "the" before the bare word that follows a task verb (and its
-    particle) where the tagger read that word as an adjective or adverb ("get ladle": ladle/ADJ); None where there is none."""
+def _articled(text: str, names: dict[int, str], tokens: list[Token], kb: ParseConfig) -> Optional[tuple[str, dict[int, str], int]]:
+    """Prepared ``text`` (its names' offsets, and the word's) with "the" before the bare word that follows a task verb
+    (and its particle) where the tagger read that word as an adjective or adverb ("get ladle": ladle/ADJ); None where
+    there is none."""
     for k, t in enumerate(tokens):
         if t.upos != "VERB" or t.lemma not in kb.verbs:
             continue
@@ -525,5 +530,5 @@ def _articled(text: str, names: dict[int, str], tokens: list[Token], kb: ParseCo
             if nxt.lower in _DIRECTIONS or nxt.lower in COLOR_LABELS or nxt.lower in SIZES or nxt.lower in POSITIONS:
                 continue
             shifted = {(o + 4 if o >= nxt.idx else o): name for o, name in names.items()}
-            return text[: nxt.idx] + "the " + text[nxt.idx:], shifted
+            return text[: nxt.idx] + "the " + text[nxt.idx:], shifted, nxt.idx + 4
     return None
