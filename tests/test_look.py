@@ -6,7 +6,7 @@ import numpy as np
 
 from foa_cli.config import LookConfig
 from foa_cli.detectors import Box
-from foa_cli.stages.select.detections import near_box, worth_a_look
+from foa_cli.stages.select.detections import near_box, remembered, worth_a_look
 
 S = 1_000_000_000
 CFG = LookConfig(every_s=2.0, near_scale=2.0, near_score=0.3, coarse_share=0.25, linger_s=1.0, remember_s=2.0)
@@ -52,3 +52,16 @@ def test_the_demonstrators_own_box_weak_boxes_and_other_classes_are_no_reason_to
 def test_every_s_zero_looks_at_every_frame() -> None:
     cfg = LookConfig(every_s=0.0, near_scale=2.0, near_score=0.3, coarse_share=0.25, linger_s=1.0, remember_s=2.0)
     assert all(worth_a_look(k * S // 5, 0, None, None, cfg) is True for k in range(1, 10))
+
+
+def test_the_boxes_of_the_frames_looked_at_within_remember_s_count_for_near() -> None:
+    """One look without the cup's box (its score flickered) must not make the reaching hand's frames unwatched."""
+    looks = [(0, [CUP]), (S, []), (3 * S // 2, [FRIDGE])]
+    kept = remembered(looks, 2 * S, CFG)
+    assert [t for t, _ in kept] == [0, S, 3 * S // 2]
+    hand = np.array([[500.0, 300.0]])
+    assert near_box(hand, [b for _, bs in kept for b in bs], SIZE, CFG, frozenset({"cup"})) is False  # the cup, small
+    assert near_box(hand, looks[1][1], SIZE, CFG, frozenset({"cup"})) is None  # the last look alone: unwatched
+    later = remembered(looks, 3 * S + S // 2, CFG)
+    assert [t for t, _ in later] == [3 * S // 2]  # older than remember_s: forgotten
+    assert remembered(looks, 10 * S, CFG) == looks[-1:]  # the last look is kept however old

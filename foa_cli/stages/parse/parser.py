@@ -45,6 +45,11 @@ _CLAUSE_BOUNDARY = {"VERB", "ADP", "SCONJ", "CCONJ", "PUNCT"}
 _DIRECTIONS = {"left", "right", "around", "back", "backward", "backwards", "forward", "forwards", "round"}
 
 
+def _attribute(word: str) -> bool:
+    """Whether ``word`` says a colour, size, position or material: an attribute, never an object's name."""
+    return word in COLOR_LABELS or word in SIZES or word in POSITIONS or word in MATERIALS
+
+
 @dataclass(frozen=True)
 class Target:
     """The target-name FoA with its attribute FoA."""
@@ -304,7 +309,7 @@ def _words(tree: Tree, kb: ParseConfig, head: Token) -> list[str]:
     for c in sorted(tree.children(head, "compound"), key=lambda c: c.i):
         if c.i > head.i or c.upos not in ("NOUN", "PROPN") or c.lemma in kb.quantity_nouns:
             continue
-        if c.lower in COLOR_LABELS or c.lower in SIZES or c.lower in POSITIONS or c.lower in MATERIALS:
+        if _attribute(c.lower):
             continue
         out += _words(tree, kb, c) + [tree.names.get(c.i, c.lower)]
     return out
@@ -463,7 +468,7 @@ def _numbered(tree: Tree, obj: Token) -> Optional[Target]:
         return None
     mods = [c for c in tree.children(obj, "amod", "compound", "nmod") if c.i < obj.i and c.upos in ("ADJ", "NOUN", "PROPN")]
     words = [c.lower for c in sorted(mods, key=lambda c: c.i)]
-    if not words or any(w in COLOR_LABELS or w in SIZES or w in POSITIONS or w in MATERIALS for w in words):
+    if not words or any(_attribute(w) for w in words):
         return None
     return Target(" ".join(words), {})
 

@@ -93,6 +93,14 @@ def near_box(hands_px: NDArray[np.float64], boxes: list[Box], size: tuple[int, i
     return near
 
 
+def remembered(recent: list[tuple[int, list[Box]]], stamp_ns: int, cfg: LookConfig) -> list[tuple[int, list[Box]]]:
+    """Of the frames looked at (stamp, boxes), those within ``remember_s`` of ``stamp_ns``: their boxes count for
+    :func:`near_box` (a detector's score flickers; one look without the target's box must not leave a reaching hand
+    unwatched). The last frame looked at is kept however old."""
+    keep_ns = int(cfg.remember_s * 1e9)
+    return [(t, b) for t, b in recent if stamp_ns - t <= keep_ns] or recent[-1:]
+
+
 def worth_a_look(stamp_ns: int, last_ns: Optional[int], near: Optional[bool], last_near: Optional[tuple[int, bool]],
                  cfg: LookConfig) -> Optional[bool]:
     """Whether a network detector looks at the frame at ``stamp_ns`` (select.measure.look), and how.
@@ -185,8 +193,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
         hands = _hands_px(rec, poses, invert(env_T_cam)) if crops or scheduled else np.zeros((0, 2))
         coarse: Optional[bool] = True
         if scheduled:
-            keep_ns = int(cfg.select.measure.look.remember_s * 1e9)
-            recent = [(t, b) for t, b in recent if frame.stamp_ns - t <= keep_ns] or recent[-1:]
+            recent = remembered(recent, frame.stamp_ns, cfg.select.measure.look)
             boxes = [b for _, bs in recent for b in bs]
             near = near_box(hands, boxes, (cam.width, cam.height), cfg.select.measure.look, classes)
             coarse = worth_a_look(frame.stamp_ns, last_ns, near, last_near, cfg.select.measure.look)

@@ -139,25 +139,33 @@ def round_shape(points: Array, cam: Array, height: float, cfg: ShapeConfig) -> O
     return best[2] if best is not None else None
 
 
+def _across(points: Array, towards: Array, cam: Array) -> Optional[Array]:
+    """Each point's horizontal offset across the camera's line of sight to ``towards`` (m); None when that is the camera."""
+    view = towards[:2] - cam[:2]
+    dist = float(np.linalg.norm(view))
+    if dist < 1e-6:
+        return None
+    result: Array = points[:, :2] @ (np.array([-view[1], view[0]]) / dist)
+    return result
+
+
 def _wide(seen: Array, cam: Array, cfg: ShapeConfig) -> bool:
     """Whether the points are seen wider across than a round object that one hand grasps can be (``max_radius_m``
     either side of its axis): a microwave's front at the hand's height, its handle's bump fitting a small circle."""
-    view = np.median(seen[:, :2], axis=0) - cam[:2]
-    dist = float(np.linalg.norm(view))
-    if dist < 1e-6:
+    across = _across(seen, np.median(seen[:, :2], axis=0), cam)
+    if across is None:
         return False
-    across = seen[:, :2] @ (np.array([-view[1], view[0]]) / dist)
     lo, hi = np.percentile(across, [2, 98])  # a few stray points at a box's edge do not widen it
     return float(hi - lo) > 2 * cfg.max_radius_m
 
 
 def _round(centre: Array, radius: float, on: Array, cam: Array, cfg: ShapeConfig) -> bool:
     """Whether a fitted shape is the round object the camera sees: behind its points, and not much wider than they are."""
+    across = _across(on, centre, cam)
+    if across is None:
+        return False
     view = centre[:2] - cam[:2]
     dist = float(np.linalg.norm(view))
-    if dist < 1e-6:
-        return False
-    view = view / dist
-    half = float(np.ptp(on[:, :2] @ np.array([-view[1], view[0]]))) / 2
-    behind = float(np.median((on[:, :2] - cam[:2]) @ view)) < dist
+    half = float(np.ptp(across)) / 2
+    behind = float(np.median((on[:, :2] - cam[:2]) @ (view / dist))) < dist
     return behind and radius <= cfg.max_ratio * half
