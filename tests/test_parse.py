@@ -69,6 +69,12 @@ def test_a_task_verb_with_an_adjective_or_adverb_names_nothing(lp: LanguageParse
     assert lp.parse(text).target is None
 
 
+@pytest.mark.parametrize("text", ["PICK %", "put 42 on the shelf"])
+def test_a_symbol_or_a_number_is_no_target(lp: LanguageParser, text: str) -> None:
+    """spaCy tags "%" a noun (found by test_hostile's fuzzing); a target is named by a word."""
+    assert lp.parse(text).target is None
+
+
 def test_part_nouns_target_the_whole(lp: LanguageParser) -> None:
     result = lp.parse("Open the door of the fridge.")
     assert result.target is not None and (result.target.name, result.target.part) == ("fridge", "door")

@@ -413,6 +413,8 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
         resolved = _resolve(tree, kb, obj, v, history) if obj is not None else None
         if resolved is not None and (resolved.name in kb.motion_nouns or resolved.name.split()[-1] in kb.motion_nouns):
             resolved = None  # "take two steps": a way of moving, not an object (nor what a pronoun refers to)
+        if resolved is not None and not re.search(r"[^\W\d_]", resolved.name):
+            resolved = None  # no letter in it: a symbol the tagger took for a noun ("pick %")
         if resolved is not None and obj is not None and obj.lower not in _REFERRING and obj.lemma != "one":
             history.append((resolved, obj, _refine(kb, kb.verbs.get(v.lemma, ""), resolved.name)))
         if v.lemma in kb.verbs:
