@@ -9,9 +9,16 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from foa_cli.config import Config, load_config
 from foa_cli.recording.writer import RecordingWriter, header
+
+# The fuzz tests draw the same examples on every run (a CI run cannot fail on an example no run before
+# drew); HYPOTHESIS_PROFILE=explore draws new ones, to look for bugs on purpose.
+settings.register_profile("fixed", derandomize=True, database=None)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("FOA_SHARED", ROOT.parent / "shared"))
