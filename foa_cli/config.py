@@ -166,6 +166,7 @@ class DetectConfig:
     existence_threshold: float
     window_fraction: float
     window_max_s: float
+    existence_frames: str
     min_detections: int
     location: str
     visits: str
@@ -336,6 +337,7 @@ def _check_ranges(cfg: Config) -> None:
                "select.measure.plane_cells": (cfg.select.measure.plane_cells, ("sides", "points")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
                "detect.visits": (cfg.detect.visits, ("auto", "every", "closest")),
+               "detect.existence_frames": (cfg.detect.existence_frames, ("detected", "all")),
                "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),
                "detect.contact": (cfg.detect.contact, ("window", "surface", "stillness")),
                "select.measure.onnx.layout": (cfg.select.measure.onnx.layout, ("yolov8", "yolov5"))}

@@ -60,6 +60,22 @@ def test_grasp_and_release_are_found_where_contact_begins_and_ends(cfg: Config) 
     assert result.release.p_before < 0.5 <= result.release.p_after
 
 
+def test_frames_that_missed_the_target_are_not_its_absence(cfg: Config) -> None:
+    """A detector that finds the cup in only two frames of five before the grasp (and hides nothing after): a
+    frame that saw the target nowhere says nothing of where it is, so the cup still was at A before the grasp."""
+    loc, frames, hand_t, hands = _scene()
+    kept = np.flatnonzero((loc.det_stamp_ns >= 3 * S) | (np.arange(len(loc.det_stamp_ns)) % 5 < 2))
+    sparse = Locations(loc.det_stamp_ns[kept], loc.det_extent[kept], np.arange(len(kept)), loc.obs_voxel[kept],
+                       loc.obs_centroid[kept])
+    result = choose(candidates(sparse, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect)
+    assert cfg.detect.existence_frames == "detected"
+    assert result.grasp is not None and result.grasp.event_ns / S == pytest.approx(3.0, abs=0.1)
+    assert result.grasp.p_before >= 0.9
+    # Counted as absences, the missed frames put the cup's existence at A below the threshold: no grasp.
+    every = dataclasses.replace(cfg.detect, existence_frames="all")
+    assert choose(candidates(sparse, frames, hand_t, hands, every, cfg.select.shape), every).grasp is None
+
+
 def test_a_hand_farther_than_the_threshold_gives_no_candidate(cfg: Config) -> None:
     loc, frames, hand_t, hands = _scene()
     far = {"left": hands["left"], "right": hands["right"] + np.array([0.0, 0.0, 0.3])}

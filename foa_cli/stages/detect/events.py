@@ -124,14 +124,14 @@ def frame_weights(stamps_ns: NDArray[np.int64]) -> Array:
     return result
 
 
-def smooth_existence(exists: Array, stamps_ns: NDArray[np.int64], window_s: float) -> Array:
+def smooth_existence(exists: Array, stamps_ns: NDArray[np.int64], window_s: float, weights: Optional[Array] = None) -> Array:
     """Mean of a 0/1 series over the frames within ``window_s`` centred on each, weighted by the time each
-    stands for (:func:`frame_weights`; edges renormalised)."""
+    stands for (``weights``, by default :func:`frame_weights`; edges renormalised)."""
     x = exists.astype(np.float64)
     if window_s <= 0 or len(x) < 2:
         return x
     t = (stamps_ns - stamps_ns[0]) / 1e9
-    w = frame_weights(stamps_ns)
+    w = frame_weights(stamps_ns) if weights is None else weights
     half = window_s / 2 + 1e-6  # a frame exactly half a window away counts (and rounding does not decide it)
     lo = np.searchsorted(t, t - half, side="left")
     hi = np.searchsorted(t, t + half, side="right")
@@ -157,6 +157,16 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
     window = existence_window(frame_stamps, cfg, steps)
     span_ns = int(window * 1e9)
     weights = frame_weights(frame_stamps)
+    if cfg.existence_frames == "detected":
+        # A frame in which the target is detected nowhere, between frames that saw it, says nothing of where it
+        # is (the detector missed it, a hand hid it): the existence is measured without it, each frame kept
+        # standing for its own share of time (not for the gap around it). Before the target is first seen and
+        # after it is last seen, it is not there (carried out of view).
+        seen = np.isin(frame_stamps, loc.det_stamp_ns)
+        if seen.sum() >= 2:
+            first, last = np.flatnonzero(seen)[[0, -1]]
+            keep = seen | (np.arange(len(seen)) < first) | (np.arange(len(seen)) > last)
+            frame_stamps, weights = frame_stamps[keep], weights[keep]
     frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
     voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
     for v, voxel in enumerate(voxels):
@@ -170,7 +180,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
             idx = frame_index.get(int(loc.det_stamp_ns[d]))
             if idx is not None:
                 exists[idx] = 1.0
-        prob = smooth_existence(exists, frame_stamps, window)
+        prob = smooth_existence(exists, frame_stamps, window, weights)
         limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
         for hand in HANDS:
             out += _candidates(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob,

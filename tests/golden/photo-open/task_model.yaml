@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: e2efe7b01abd5a5a
+inputs_sha256: 1b1de0b0c562a5a2
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 3cfa6f48bba94f5a
+inputs_sha256: d41d87cc683da51a
 recording: pick-place-spatial
 instruction: Okay, so I take the red apple and put it on the other side.
 frame: world
