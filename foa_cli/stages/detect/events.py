@@ -124,6 +124,20 @@ def frame_weights(stamps_ns: NDArray[np.int64]) -> Array:
     return result
 
 
+def counted_frames(frame_stamps: NDArray[np.int64], det_stamps: NDArray[np.int64], cfg: DetectConfig) -> NDArray[np.bool_]:
+    """The frames the existence probability is measured over (``detect.existence_frames``): every frame looked at
+    (``all``, the paper's), or (``detected``) all but those between two sightings of the target that found it
+    nowhere. Such a frame says nothing of where it is (the detector missed it, a hand hid it); before the target
+    is first seen and after it is last seen, it is not there (carried out of view)."""
+    seen = np.isin(frame_stamps, det_stamps)
+    if cfg.existence_frames != "detected" or seen.sum() < 2:
+        return np.ones(len(frame_stamps), bool)
+    first, last = np.flatnonzero(seen)[[0, -1]]
+    at = np.arange(len(seen))
+    result: NDArray[np.bool_] = seen | (at < first) | (at > last)
+    return result
+
+
 def smooth_existence(exists: Array, stamps_ns: NDArray[np.int64], window_s: float, weights: Optional[Array] = None) -> Array:
     """Mean of a 0/1 series over the frames within ``window_s`` centred on each, weighted by the time each
     stands for (``weights``, by default :func:`frame_weights`; edges renormalised)."""
@@ -157,16 +171,8 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
     window = existence_window(frame_stamps, cfg, steps)
     span_ns = int(window * 1e9)
     weights = frame_weights(frame_stamps)
-    if cfg.existence_frames == "detected":
-        # A frame in which the target is detected nowhere, between frames that saw it, says nothing of where it
-        # is (the detector missed it, a hand hid it): the existence is measured without it, each frame kept
-        # standing for its own share of time (not for the gap around it). Before the target is first seen and
-        # after it is last seen, it is not there (carried out of view).
-        seen = np.isin(frame_stamps, loc.det_stamp_ns)
-        if seen.sum() >= 2:
-            first, last = np.flatnonzero(seen)[[0, -1]]
-            keep = seen | (np.arange(len(seen)) < first) | (np.arange(len(seen)) > last)
-            frame_stamps, weights = frame_stamps[keep], weights[keep]
+    keep = counted_frames(frame_stamps, loc.det_stamp_ns, cfg)
+    frame_stamps, weights = frame_stamps[keep], weights[keep]
     frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
     voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
     for v, voxel in enumerate(voxels):
