@@ -65,13 +65,25 @@ def _children(pid: int) -> list[int]:
         return []
 
 
-def _kill_the_first_worker(proc: subprocess.Popen[str], timeout: float = 120.0) -> int:
-    """SIGKILL the first Ray worker seen running a recording, once its `foa run` has started; that `foa run` must
-    die with it (no orphan writing into OUT while the retry runs)."""
+def _runs_under(pid: int, data: Path) -> bool:
+    """Whether a child of ``pid`` is a `foa run` of a recording under ``data`` (this test's own, not another
+    test run's on the same machine)."""
+    for child in _children(pid):
+        try:
+            if str(data).encode() in Path(f"/proc/{child}/cmdline").read_bytes():
+                return True
+        except OSError:
+            continue
+    return False
+
+
+def _kill_the_first_worker(proc: subprocess.Popen[str], data: Path, timeout: float = 120.0) -> int:
+    """SIGKILL the first Ray worker seen running a recording under ``data``, once its `foa run` has started; that
+    `foa run` must die with it (no orphan writing into OUT while the retry runs)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and proc.poll() is None:
-        pids = _workers_running_a_recording()
-        if pids and _children(pids[0]):
+        pids = [p for p in _workers_running_a_recording() if _runs_under(p, data)]
+        if pids:
             runs = _children(pids[0])
             time.sleep(0.5)  # past its start-up, into the stages
             os.kill(pids[0], signal.SIGKILL)
@@ -102,7 +114,7 @@ def _ray_batch_with_a_worker_killed(tmp_path: Path, retries: int) -> tuple[Path,
     """A Ray batch of one recording whose first worker is killed mid-task: the data, exit status and output."""
     data = _data(tmp_path, RECORDINGS[:1])
     proc = _batch(data, tmp_path / "ray", "--executor", "ray", "--retries", str(retries))
-    _kill_the_first_worker(proc)
+    _kill_the_first_worker(proc, data)
     out, err = proc.communicate(timeout=600)
     return data, proc.returncode, out + err
 
