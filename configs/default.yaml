@@ -213,6 +213,7 @@ detect:
   # (each run of samples within max_hand_distance_m: in several steps the hand comes back to a place); auto: every when the
   # instruction has several steps (with one, every visit measured on seed 0 lost 2 grasps of 192, so the paper's rule stays)
   visits: auto                 # (str) auto | every | closest
+  visit_rise_m: 0.015          # (float) visits: every: within one run of samples, every closest approach that the hand drew back from by more than this before it came close again (0: the run's one); about 3.5 times a real Kinect's still hand-tip jitter (sd 4.1 mm an axis), so jitter does not split a dwell
   # Contact (the grasp is the first moment the hand touches the target, the release the last; see the README):
   # surface: where the hand tip crossed the target's surface, when the target is round at the hand's height (a
   # vertical cylinder or a sphere fitted to its depth points: cups, bottles, fruit) and the tip rests inside it; where the approach

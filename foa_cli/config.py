@@ -170,6 +170,7 @@ class DetectConfig:
     min_detections: int
     location: str
     visits: str
+    visit_rise_m: float
     min_voxel_points: int
     contact_margin_m: float
     dwell_gap_s: float

@@ -23,9 +23,11 @@ def _hand_path(stamps: np.ndarray, events: list[tuple[float, np.ndarray]]) -> np
     return np.stack([np.interp(t, keys_t, keys_p[:, i]) for i in range(3)], axis=1)
 
 
-def _scene(grasp_s: float = 3.0, release_s: float = 6.0) -> tuple[Locations, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-    """A cup at A until the grasp, carried, at B after the release; seen every frame at 5 Hz."""
-    a, b = np.array([1.0, 0.0, 0.8]), np.array([1.0, 0.5, 0.8])
+def _scene(grasp_s: float = 3.0, release_s: float = 6.0, b: tuple[float, float, float] = (1.0, 0.5, 0.8),
+           back: tuple[tuple[float, tuple[float, float, float]], ...] = ()) -> tuple[Locations, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """A cup at A until the grasp, carried, at B after the release; seen every frame at 5 Hz. ``back``: keys of the
+    right hand's way back to rest after the release (time s, position)."""
+    a, b = np.array([1.0, 0.0, 0.8]), np.array(b)
     frames = np.arange(0, 10 * S, S // 5)
     stamps, voxels, cents = [], [], []
     for f in frames:
@@ -44,7 +46,8 @@ def _scene(grasp_s: float = 3.0, release_s: float = 6.0) -> tuple[Locations, np.
     hand_t = np.arange(0, 10 * S, S // 15)
     rest = np.array([1.4, 0.2, 0.9])
     right = _hand_path(hand_t, [(0, rest), (grasp_s - 1, rest), (grasp_s, a + [0.04, 0, 0]), (grasp_s + 0.4, a + [0.04, 0, 0]),
-                                (release_s - 0.4, b + [0.04, 0, 0]), (release_s, b + [0.04, 0, 0]), (release_s + 1, rest), (10, rest)])
+                                (release_s - 0.4, b + [0.04, 0, 0]), (release_s, b + [0.04, 0, 0]),
+                                *[(k, np.array(p)) for k, p in back], (release_s + 1.5 if back else release_s + 1, rest), (10, rest)])
     left = np.tile(np.array([1.4, -0.4, 0.9]), (len(hand_t), 1))
     return loc, frames, hand_t, {"left": left, "right": right}
 
@@ -74,6 +77,20 @@ def test_frames_that_missed_the_target_are_not_its_absence(cfg: Config) -> None:
     # Counted as absences, the missed frames put the cup's existence at A below the threshold: no grasp.
     every = dataclasses.replace(cfg.detect, existence_frames="all")
     assert choose(candidates(sparse, frames, hand_t, hands, every, cfg.select.shape), every).grasp is None
+
+
+def test_a_grasp_whose_hand_never_left_the_distance_limit_before_a_closer_pass_is_still_a_candidate(cfg: Config) -> None:
+    """In a sequence the cup is set down 16 cm from where it stood, so the hand stays within Eq. 1's 0.2 m of its
+    old place from the grasp to the release, and on its way back passes closer to it than at the grasp: the one
+    run of samples holds two closest approaches, and the grasp's must be looked at too."""
+    loc, frames, hand_t, hands = _scene(b=(1.0, 0.16, 0.8), back=((6.6, (1.02, 0.0, 0.8)),))
+    assert cfg.detect.visits == "auto" and cfg.detect.visit_rise_m > 0
+    grasps = [c for c in candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape, steps=2) if c.kind == "grasp"]
+    assert any(abs(c.contact_start_ns / S - 3.0) <= 0.1 for c in grasps)
+    # The run's one closest approach (the pass after the release) misses it.
+    one = dataclasses.replace(cfg.detect, visit_rise_m=0.0)
+    grasps = [c for c in candidates(loc, frames, hand_t, hands, one, cfg.select.shape, steps=2) if c.kind == "grasp"]
+    assert not any(abs(c.contact_start_ns / S - 3.0) <= 0.1 for c in grasps)
 
 
 def test_a_hand_farther_than_the_threshold_gives_no_candidate(cfg: Config) -> None:

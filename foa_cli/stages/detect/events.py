@@ -215,9 +215,35 @@ def _candidates(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.
     else:
         near = np.flatnonzero(d <= limit)
         runs = np.split(near, np.flatnonzero(np.diff(near) > 1) + 1)
-        seeds = [int(r[np.argmin(d[r])]) for r in runs if len(r)]
+        seeds = [k for r in runs if len(r) for k in approaches(d, r, cfg.visit_rise_m)]
     return [_candidate(voxel, hand, obj, dets, loc, st, pos, d, i, frame_stamps, prob, weights, limit, cfg, shape_cfg, span_ns, level)
             for i in seeds]
+
+
+def approaches(d: Array, run: NDArray[np.int64], rise: float) -> list[int]:
+    """The closest approaches within one run of samples ``run`` of the distance ``d``: its minima, each kept where
+    the hand drew back from it by more than ``rise`` before it came close again (a hand that grasps an object and
+    sets it down near its old place never leaves Eq. 1's distance limit between the two). ``rise`` <= 0: the run's
+    one closest approach."""
+    if rise <= 0:
+        return [int(run[np.argmin(d[run])])]
+    out: list[int] = []
+    low, high, falling = int(run[0]), int(run[0]), True
+    for k in run:
+        k = int(k)
+        if falling:
+            if d[k] < d[low]:
+                low = k
+            elif d[k] > d[low] + rise:
+                out.append(low)
+                high, falling = k, False
+        elif d[k] > d[high]:
+            high = k
+        elif d[k] < d[high] - rise:
+            low, falling = k, True
+    if falling:
+        out.append(low)
+    return out
 
 
 def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.int64], loc: Locations,
