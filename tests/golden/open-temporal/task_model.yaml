@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: e9741fb6fe217a5e
+inputs_sha256: de55e1c58a739208
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

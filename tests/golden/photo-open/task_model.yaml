@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 1b1de0b0c562a5a2
+inputs_sha256: 2e348fd443933519
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
