@@ -213,6 +213,11 @@ detect:
   # (each run of samples within max_hand_distance_m: in several steps the hand comes back to a place); auto: every when the
   # instruction has several steps (with one, every visit measured on seed 0 lost 2 grasps of 192, so the paper's rule stays)
   visits: auto                 # (str) auto | every | closest
+  # The existence's change at a candidate (its credibility's last factor), over one smoothing window each side:
+  # dwell: either side of the hand's hold; visit: on the side where the object is away (after a grasp, before a
+  # release) from where the hand left (or came into) Eq. 1's distance of the place: an object lifted slowly stays in
+  # its voxel after the hold, and in a plain video a door's silhouette settles before the hand lets go
+  change_across: visit          # (str) visit | dwell
   visit_rise_m: 0.015          # (float) visits: every: within one run of samples, every closest approach that the hand drew back from by more than this before it came close again (0: the run's one); about 3.5 times a real Kinect's still hand-tip jitter (sd 4.1 mm an axis), so jitter does not split a dwell
   # Contact (the grasp is the first moment the hand touches the target, the release the last; see the README):
   # surface: where the hand tip crossed the target's surface, when the target is round at the hand's height (a

@@ -171,6 +171,7 @@ class DetectConfig:
     location: str
     visits: str
     visit_rise_m: float
+    change_across: str
     min_voxel_points: int
     contact_margin_m: float
     dwell_gap_s: float
@@ -338,6 +339,7 @@ def _check_ranges(cfg: Config) -> None:
                "select.measure.plane_cells": (cfg.select.measure.plane_cells, ("sides", "points")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
                "detect.visits": (cfg.detect.visits, ("auto", "every", "closest")),
+               "detect.change_across": (cfg.detect.change_across, ("visit", "dwell")),
                "detect.existence_frames": (cfg.detect.existence_frames, ("detected", "all")),
                "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),
                "detect.contact": (cfg.detect.contact, ("window", "surface", "stillness")),

@@ -24,15 +24,17 @@ def _hand_path(stamps: np.ndarray, events: list[tuple[float, np.ndarray]]) -> np
 
 
 def _scene(grasp_s: float = 3.0, release_s: float = 6.0, b: tuple[float, float, float] = (1.0, 0.5, 0.8),
-           back: tuple[tuple[float, tuple[float, float, float]], ...] = ()) -> tuple[Locations, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-    """A cup at A until the grasp, carried, at B after the release; seen every frame at 5 Hz. ``back``: keys of the
-    right hand's way back to rest after the release (time s, position)."""
+           back: tuple[tuple[float, tuple[float, float, float]], ...] = (), held_s: float = 0.4,
+           lift: tuple[tuple[float, tuple[float, float, float]], ...] = ()) -> tuple[Locations, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """A cup at A until ``held_s`` after the grasp, carried, at B after the release; seen every frame at 5 Hz.
+    ``lift`` and ``back``: keys of the right hand's way after the hold at A and back to rest after the release
+    (time s, position)."""
     a, b = np.array([1.0, 0.0, 0.8]), np.array(b)
     frames = np.arange(0, 10 * S, S // 5)
     stamps, voxels, cents = [], [], []
     for f in frames:
         t = f / S
-        if t < grasp_s + 0.4:
+        if t < grasp_s + held_s:
             pos = a
         elif t > release_s - 0.4:
             pos = b
@@ -46,6 +48,7 @@ def _scene(grasp_s: float = 3.0, release_s: float = 6.0, b: tuple[float, float, 
     hand_t = np.arange(0, 10 * S, S // 15)
     rest = np.array([1.4, 0.2, 0.9])
     right = _hand_path(hand_t, [(0, rest), (grasp_s - 1, rest), (grasp_s, a + [0.04, 0, 0]), (grasp_s + 0.4, a + [0.04, 0, 0]),
+                                *[(k, np.array(p)) for k, p in lift],
                                 (release_s - 0.4, b + [0.04, 0, 0]), (release_s, b + [0.04, 0, 0]),
                                 *[(k, np.array(p)) for k, p in back], (release_s + 1.5 if back else release_s + 1, rest), (10, rest)])
     left = np.tile(np.array([1.4, -0.4, 0.9]), (len(hand_t), 1))
@@ -91,6 +94,23 @@ def test_a_grasp_whose_hand_never_left_the_distance_limit_before_a_closer_pass_i
     one = dataclasses.replace(cfg.detect, visit_rise_m=0.0)
     grasps = [c for c in candidates(loc, frames, hand_t, hands, one, cfg.select.shape, steps=2) if c.kind == "grasp"]
     assert not any(abs(c.contact_start_ns / S - 3.0) <= 0.1 for c in grasps)
+
+
+def test_the_change_at_a_grasp_is_measured_once_the_hand_has_left_the_place(cfg: Config) -> None:
+    """The cup is lifted slowly and stays in its voxel for 1.2 s after the hand's hold, longer than the smoothing
+    window: just after the hold the existence has not yet fallen; once the hand has left the place, it has."""
+    loc, frames, hand_t, hands = _scene(held_s=1.6, lift=((4.6, (1.04, 0.0, 0.9)),))
+    assert cfg.detect.change_across == "visit"
+    grasp = [c for c in candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape) if c.kind == "grasp"]
+    assert grasp and max(c.change for c in grasp) >= 0.9
+    dwell = dataclasses.replace(cfg.detect, change_across="dwell")
+    found = candidates(loc, frames, hand_t, hands, dwell, cfg.select.shape)
+    grasp = [c for c in found if c.kind == "grasp"]
+    assert grasp and max(c.change for c in grasp) < 0.5
+    # Just before the release the cup was seen nowhere (carried, hidden in the hand): that is its absence from B,
+    # not a lack of evidence.
+    release = [c for c in found if c.kind == "release"]
+    assert release and max(c.change for c in release) >= 0.9
 
 
 def test_a_hand_farther_than_the_threshold_gives_no_candidate(cfg: Config) -> None:

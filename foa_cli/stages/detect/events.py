@@ -67,7 +67,7 @@ class Candidate:
     centre: Optional[tuple[float, float, float]] = None  # the object's centre, from its round shape (None: not round)
     shape: str = "points"  # what placed the centre: cylinder or sphere, or points (not round: position stands for it)
     hold_distance_m: float = float("nan")  # the hand tip's distance to Obj_i where it held still (a passing hand holds farther off)
-    change: float = 1.0  # the existence probability's change across the dwell, within one window of it (see credibility)
+    change: float = 1.0  # the existence probability's change across the dwell (or visit), within one window of it (see credibility)
 
     @property
     def evidence(self) -> float:
@@ -296,10 +296,24 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
     base = int(st[0])
     span = (base + int(round(window[0] * 1e9)), base + int(round(window[1] * 1e9)))
     start_ns, end_ns = base + int(round(start * 1e9)), base + int(round(end * 1e9))
-    near_before = _mean(prob, weights, (frame_stamps >= start_ns - span_ns) & (frame_stamps < start_ns))
-    near_after = _mean(prob, weights, (frame_stamps > end_ns) & (frame_stamps <= end_ns + span_ns))
-    change = near_before - near_after if np.isfinite(near_before) and np.isfinite(near_after) else 1.0
-    change = change if kind == "grasp" else -change
+    before_ns, after_ns = start_ns, end_ns
+    if cfg.change_across == "visit":
+        if kind == "grasp":
+            after_ns = max(end_ns, int(st[visit[1]]))
+        elif kind == "release":
+            before_ns = min(start_ns, int(st[visit[0]]))
+    near_before = _mean(prob, weights, (frame_stamps >= before_ns - span_ns) & (frame_stamps < before_ns))
+    near_after = _mean(prob, weights, (frame_stamps > after_ns) & (frame_stamps <= after_ns + span_ns))
+    # No frame counted on one side (none looked at, or none that saw the target anywhere): on the side where the
+    # object is away (after a grasp, before a release) it was seen nowhere, as it is when carried; on the side
+    # where it stands, there is no evidence that it does, and so none of a change.
+    if not np.isfinite(near_after) and kind == "grasp":
+        near_after = 0.0
+    if not np.isfinite(near_before) and kind == "release":
+        near_before = 0.0
+    change = 0.0
+    if np.isfinite(near_before) and np.isfinite(near_after):
+        change = near_before - near_after if kind == "grasp" else near_after - near_before
     return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, start_ns, end_ns, float(d[i]), pb, pa, kind,
                      (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span, centre, shape, float(d[still]),
                      change)
@@ -315,7 +329,8 @@ def credibility(c: Candidate, cfg: DetectConfig) -> float:
     """Evidence, discounted when the hand did not dwell (a passing hand closes on nothing); by how far from
     the target it held still (nothing at ``max_hand_distance_m``, where Eq. 1 stops looking); and by the existence
     probability's change across the dwell, within one smoothing window of it (Eq. 1's before and after span the
-    whole recording: a hand that lingers by a fridge seconds before it opens the door has them too)."""
+    whole recording: a hand that lingers by a fridge seconds before it opens the door has them too); on the side
+    where the object is away, measured from where the hand left the place or came to it (``change_across: visit``)."""
     dwell_s = (c.contact_end_ns - c.contact_start_ns) / 1e9
     near = 1.0 if not np.isfinite(c.hold_distance_m) else max(0.0, 1.0 - c.hold_distance_m / cfg.max_hand_distance_m)
     return c.evidence * min(1.0, dwell_s / cfg.credible_dwell_s) * near * max(0.0, min(1.0, c.change))

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: de55e1c58a739208
+inputs_sha256: f18f8851ec6f2745
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 2e348fd443933519
+inputs_sha256: 261c4a2e0bf478b4
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
