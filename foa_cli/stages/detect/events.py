@@ -124,18 +124,21 @@ def frame_weights(stamps_ns: NDArray[np.int64]) -> Array:
     return result
 
 
-def counted_frames(frame_stamps: NDArray[np.int64], det_stamps: NDArray[np.int64], cfg: DetectConfig) -> NDArray[np.bool_]:
-    """The frames the existence probability is measured over (``detect.existence_frames``): every frame looked at
-    (``all``, the paper's), or (``detected``) all but those between two sightings of the target that found it
-    nowhere. Such a frame says nothing of where it is (the detector missed it, a hand hid it); before the target
-    is first seen and after it is last seen, it is not there (carried out of view)."""
+def counted_frames(frame_stamps: NDArray[np.int64], det_stamps: NDArray[np.int64],
+                   cfg: DetectConfig) -> tuple[NDArray[np.int64], Array]:
+    """The frames the existence probability is measured over (``detect.existence_frames``), and the time each
+    stands for (:func:`frame_weights`, of all the frames: a frame left out does not lend its share to those kept).
+    Every frame looked at (``all``, the paper's), or (``detected``) all but those between two sightings of the
+    target that found it nowhere. Such a frame says nothing of where it is (the detector missed it, a hand hid
+    it); before the target is first seen and after it is last seen, it is not there (carried out of view)."""
+    weights = frame_weights(frame_stamps)
     seen = np.isin(frame_stamps, det_stamps)
     if cfg.existence_frames != "detected" or seen.sum() < 2:
-        return np.ones(len(frame_stamps), bool)
+        return frame_stamps, weights
     first, last = np.flatnonzero(seen)[[0, -1]]
     at = np.arange(len(seen))
-    result: NDArray[np.bool_] = seen | (at < first) | (at > last)
-    return result
+    keep = seen | (at < first) | (at > last)
+    return frame_stamps[keep], weights[keep]
 
 
 def smooth_existence(exists: Array, stamps_ns: NDArray[np.int64], window_s: float, weights: Optional[Array] = None) -> Array:
@@ -170,9 +173,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
         return out
     window = existence_window(frame_stamps, cfg, steps)
     span_ns = int(window * 1e9)
-    weights = frame_weights(frame_stamps)
-    keep = counted_frames(frame_stamps, loc.det_stamp_ns, cfg)
-    frame_stamps, weights = frame_stamps[keep], weights[keep]
+    frame_stamps, weights = counted_frames(frame_stamps, loc.det_stamp_ns, cfg)
     frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
     voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
     for v, voxel in enumerate(voxels):
