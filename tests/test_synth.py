@@ -72,3 +72,18 @@ def test_a_photographed_twin_in_another_colour_is_drawn_in_it(colour: str) -> No
     own, twin = votes(record._sprite("cup", "red")), votes(record._sprite("cup", colour))
     assert max(own, key=lambda k: own[k]) == "red"
     assert twin[colour] > twin["red"] and twin[colour] > own[colour]
+
+
+def test_on_a_crowded_table_objects_never_stand_in_one_another_and_every_move_is_one() -> None:
+    """Three steps and clutter beside an appliance leave little free table: the synthesizer had then put an added
+    object 7.6 cm from another (a bottle inside an apple) and "moved" a bottle 6 mm, steps that no one could see."""
+    d = demo.build("open", "spatial", 50101509, steps=3)
+    assert len(d.moves) == 2
+    starts = [o.position[:2] for o in d.objects]
+    for i, a in enumerate(starts):
+        for b in starts[i + 1:]:
+            assert np.linalg.norm(a - b) >= 0.1
+    for m in d.moves:
+        assert np.linalg.norm(m.carry.points[-1][:2] - m.carry.points[0][:2]) >= 0.1
+        others = [o.position[:2] for o in d.objects if o is not m.obj]
+        assert min(np.linalg.norm(m.carry.points[-1][:2] - p) for p in others) >= 0.1

@@ -160,8 +160,10 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
     camera (and, with ``hiding`` False, that hides none of them).
 
     A recording whose target cannot be seen tests nothing (the paper left such
-    recordings out); without a spot that satisfies both, the visible spot
-    farthest from the others.
+    recordings out); without a spot that satisfies both, one at the gap that
+    another object may hide in part (a crowded table: objects never stand in
+    one another, and a move is never one of a few cm, which is no move); and
+    without one at the gap, the spot farthest from the others.
     """
     spots = rng.uniform(lo, hi, size=(2000, 3))
     held = [o.position for o in objects] + list(taken)
@@ -178,8 +180,11 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
     if len(ok):
         result: Array = spots[ok[0]]
         return result
-    pool = np.flatnonzero(visible) if visible.any() else np.arange(len(spots))
-    best: Array = spots[pool[int(np.argmax(clear[pool]))]]
+    ok = np.flatnonzero(clear >= gap)
+    if len(ok):
+        hidden: Array = spots[ok[0]]
+        return hidden
+    best: Array = spots[int(np.argmax(clear))]
     return best
 
 
