@@ -185,7 +185,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
     mrng = np.random.default_rng([*stream, steps, 99])
     # Where moved and added objects stand: in view (the main target's destinations' area), clear of an open door.
     area = (np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z])) if appliance is None else \
-        (np.array([0.78, 0.08, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]))
+        (np.array([0.74, 0.08, TABLE_Z]), np.array([1.16, 0.5, TABLE_Z]))
     distractor = _distractor(mrng, objects, target, kinds, area, camera_x) if moved else None
     later = [_another(mrng, objects, kinds, area, camera_x) for _ in range(steps - 1)]
     demo = _script(rng, kin, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x,

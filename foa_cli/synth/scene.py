@@ -154,16 +154,20 @@ def _in_front(a: Array, b: Array, camera_x: float, width: float = 0.12) -> bool:
     return bool(bearing < width / max(da, 0.1))
 
 
+ROOM_M = 0.12  # centres this far apart: two of the objects drawn (a bowl's radius is 7.5 cm, a cup's 4) stand apart
+
+
 def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Array, hi: Array, gap: float,
                     camera_x: float, taken: Sequence[Array] = (), hiding: bool = True) -> Array:
     """A destination at least ``gap`` from every object (and every spot ``taken``) that none of them hides from the
     camera (and, with ``hiding`` False, that hides none of them).
 
     A recording whose target cannot be seen tests nothing (the paper left such
-    recordings out); without a spot that satisfies both, one at the gap that
-    another object may hide in part (a crowded table: objects never stand in
-    one another, and a move is never one of a few cm, which is no move); and
-    without one at the gap, the spot farthest from the others.
+    recordings out). On a crowded table, without a spot that satisfies both:
+    the visible spot farthest from the others, when that leaves ``ROOM_M``
+    (objects never stand in one another, and a move is never one of a few
+    cm, which is no move); else one at the gap that another object may hide
+    in part; else the spot farthest from the others.
     """
     spots = rng.uniform(lo, hi, size=(2000, 3))
     held = [o.position for o in objects] + list(taken)
@@ -180,6 +184,9 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
     if len(ok):
         result: Array = spots[ok[0]]
         return result
+    if visible.any() and clear[visible].max() >= min(ROOM_M, gap):
+        roomy: Array = spots[np.flatnonzero(visible)[int(np.argmax(clear[visible]))]]
+        return roomy
     ok = np.flatnonzero(clear >= gap)
     if len(ok):
         hidden: Array = spots[ok[0]]
