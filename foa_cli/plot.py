@@ -56,7 +56,8 @@ def timing_figure(rec: Recording, cfg: Config, sel: dict[str, Any], det: dict[st
     """Fig. 4: hand-target distance and the target's existence probability at the grasp and release voxels."""
     skeleton = rec.skeleton()
     frames = sel["frame_stamp_ns"]
-    window = existence_window(frames, cfg.detect)
+    steps = len(sel["step_mask"]) if "step_mask" in sel else 1
+    window = existence_window(frames, cfg.detect, steps)  # each manipulation's share, as detect smooths it
     fig, axes = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
     for col, key in enumerate(("grasp", "release")):
         event = det[key]
