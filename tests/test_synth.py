@@ -76,7 +76,7 @@ def test_a_photographed_twin_in_another_colour_is_drawn_in_it(colour: str) -> No
 
 def test_on_a_crowded_table_objects_never_stand_in_one_another_and_every_move_is_one() -> None:
     """Three steps and clutter beside an appliance leave little free table: the synthesizer had then put an added
-    object 7.6 cm from another (a bottle inside an apple) and "moved" a bottle 6 mm, steps that no one could see."""
+    object 7.6 cm from another (a bottle against an apple: 3.5 and 4 cm radii) and "moved" a bottle 6 mm, steps that no one could see."""
     d = demo.build("open", "spatial", 50101509, steps=3)
     assert len(d.moves) == 2
     starts = [o.position[:2] for o in d.objects]
