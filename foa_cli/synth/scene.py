@@ -173,24 +173,19 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
     held = [o.position for o in objects] + list(taken)
     clear = np.array([min((np.linalg.norm(p[:2] - q[:2]) for q in held), default=np.inf) for p in spots])
     visible = np.array([not any(_in_front(q, p, camera_x) for q in held) for p in spots])
+    at_gap = clear >= gap
+    # In order: at the gap and in view, hiding nothing (asked with ``hiding`` False), or hidden by nothing; the
+    # farthest spot in view, when that leaves room; at the gap, hidden in part; else the farthest anywhere.
+    tiers = [visible & at_gap]
     if not hiding:
-        # Hiding nothing where that can be had; else hidden by nothing, at the gap; else the most clear of the visible.
         hides = np.array([any(_in_front(p, q, camera_x) for q in held) for p in spots])
-        for tier in (visible & ~hides & (clear >= gap), visible & (clear >= gap)):
-            if tier.any():
-                chosen: Array = spots[int(np.flatnonzero(tier)[0])]
-                return chosen
-    ok = np.flatnonzero(visible & (clear >= gap))
-    if len(ok):
-        result: Array = spots[ok[0]]
-        return result
-    if visible.any() and clear[visible].max() >= min(ROOM_M, gap):
-        roomy: Array = spots[np.flatnonzero(visible)[int(np.argmax(clear[visible]))]]
-        return roomy
-    ok = np.flatnonzero(clear >= gap)
-    if len(ok):
-        hidden: Array = spots[ok[0]]
-        return hidden
+        tiers.insert(0, visible & ~hides & at_gap)
+    farthest_seen = float(clear[visible].max()) if visible.any() else -np.inf
+    tiers += [visible & (clear == farthest_seen) & (farthest_seen >= min(ROOM_M, gap)), at_gap]
+    for tier in tiers:
+        if tier.any():
+            chosen: Array = spots[int(np.flatnonzero(tier)[0])]
+            return chosen
     best: Array = spots[int(np.argmax(clear))]
     return best
 
