@@ -10,6 +10,7 @@ import pytest
 from foa_cli.config import ConfigError, load_config
 from foa_cli.geometry import rotation_about
 from foa_cli.synth import demo, record
+from foa_cli.synth.render import Camera, draw, empty_buffers
 
 
 def test_a_turned_appliance_swings_its_handle_about_the_hinge() -> None:
@@ -72,6 +73,24 @@ def test_a_photographed_twin_in_another_colour_is_drawn_in_it(colour: str) -> No
     own, twin = votes(record._sprite("cup", "red")), votes(record._sprite("cup", colour))
     assert max(own, key=lambda k: own[k]) == "red"
     assert twin[colour] > twin["red"] and twin[colour] > own[colour]
+
+
+@pytest.mark.parametrize("scenario,condition,seed", [("open", "clean", 50001503), ("open", "temporal", 50001500),
+                                                      ("pick-place", "spatial", 50001506)])
+def test_where_the_usual_place_is_full_a_thing_is_put_where_the_camera_sees_it(scenario: str, condition: str, seed: int) -> None:
+    """Three steps on a crowded table (eval-data/steps-s0): an apple was put behind another thing, an orange and an
+    apple behind a microwave's open door. The recorded detector did not see them there, and the steps' releases
+    were "not found": recordings that test nothing. Rendered a second after each release, every thing moved shows
+    as many pixels as the recorded detector needs (record._detections: 60)."""
+    d = demo.build(scenario, condition, seed, steps=3)
+    r = record.rig(320, 180)
+    cam = Camera(320, 180, r["k"], r["d"], r["world_T_base"] @ r["base_T_rgb"])
+    assert d.moves
+    for m in d.moves:
+        buf = empty_buffers(cam)
+        for prim in record.static_scene(d) + record.dynamic_prims(d, m.release_t + 1.0):
+            draw(cam, buf, prim)
+        assert int((buf.ident == m.obj.ident).sum()) >= 60, (m.obj.class_id, m.carry.points[-1])
 
 
 def test_on_a_crowded_table_objects_never_stand_in_one_another_and_every_move_is_one() -> None:

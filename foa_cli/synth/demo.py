@@ -7,6 +7,7 @@ camera, facing it, so their right hand appears on the image's left.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
@@ -37,6 +38,27 @@ __all__ = ["KINDS", "PHOTO_KINDS", "SKIN", "TABLE_Z", "Appliance", "Demo", "Kine
            "build"]
 
 TOUCH_M = 1e-4  # the true fingertip touches a surface within this
+
+
+@dataclass(frozen=True)
+class Area:
+    """Where moved and added objects are put (z: the table's top); ``wider``: more of the table, tried when this
+    has no free spot in view (scene.placed_visibly)."""
+
+    lo: Array
+    hi: Array
+    wider: Optional[tuple[Array, Array]] = None
+    blocked: Optional[Callable[[Array], bool]] = None  # what else hides a spot from the camera (an open door)
+
+
+TABLE_CAMERA = np.array([0.0, 0.0, 1.5])  # the head camera of record.VIEWS["table"]
+
+# On the table: in view; then to its near and far edges and its sides. Beside an appliance: in view and clear
+# of the open door's sweep; then on to the table's edges on that side.
+ON_TABLE = Area(np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]),
+                (np.array([0.64, -0.6, TABLE_Z]), np.array([1.24, 0.6, TABLE_Z])))
+BESIDE_APPLIANCE = Area(np.array([0.74, 0.08, TABLE_Z]), np.array([1.16, 0.5, TABLE_Z]),
+                        (np.array([0.64, 0.08, TABLE_Z]), np.array([1.24, 0.62, TABLE_Z])))
 
 
 @dataclass
@@ -184,8 +206,12 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
     # Drawn from a stream of their own, so a recording without them is the same as before they were.
     mrng = np.random.default_rng([*stream, steps, 99])
     # Where moved and added objects stand: in view (the main target's destinations' area), clear of an open door.
-    area = (np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z])) if appliance is None else \
-        (np.array([0.74, 0.08, TABLE_Z]), np.array([1.16, 0.5, TABLE_Z]))
+    area = ON_TABLE if appliance is None else BESIDE_APPLIANCE
+    if photos:  # the nearer camera sees less of the table than the usual place
+        area = Area(area.lo, area.hi)
+    elif appliance is not None:  # a microwave's open door hides the table's far corner beside it
+        door = appliance
+        area = Area(area.lo, area.hi, area.wider, lambda p: door.hides(p, TABLE_CAMERA))
     distractor = _distractor(mrng, objects, target, kinds, area, camera_x) if moved else None
     later = [_another(mrng, objects, kinds, area, camera_x) for _ in range(steps - 1)]
     demo = _script(rng, kin, scenario, condition, instruction, person, hand, objects, target, appliance, contact, temporal, camera_x,
@@ -223,7 +249,7 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
             hand: str, objects: list[SceneObject], target: Optional[SceneObject], appliance: Optional[Appliance],
             centre: Array, temporal: bool, camera_x: float, mrng: Optional[np.random.Generator] = None,
             distractor: Optional[SceneObject] = None, later: Optional[list[SceneObject]] = None,
-            area: Optional[tuple[Array, Array]] = None) -> Demo:
+            area: Optional[Area] = None) -> Demo:
     """The hands' tracks. ``centre`` is the target's centre or the handle's; the hand meets its surface."""
     tracks = {side: Track() for side in ("left", "right")}
     for side in tracks:
@@ -269,7 +295,8 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     if target is not None:
         start = target.centre
         # (clear of where a moved distractor was put, too)
-        dest = placed_visibly(rng, objects, np.array([0.78, -0.45, TABLE_Z]), np.array([1.12, 0.45, TABLE_Z]), 0.32, camera_x, taken)
+        dest = placed_visibly(rng, objects, ON_TABLE.lo, ON_TABLE.hi, 0.32, camera_x, taken,
+                              wider=area.wider if area is not None else None)
         dest_centre = dest + target.centre - np.array([target.position[0], target.position[1], TABLE_Z])
         carry.key(t, start)
         lift = float(rng.uniform(0.12, 0.2))
@@ -334,7 +361,7 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
 
 
 def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: float, person: Array, hand: str,
-                 obj: SceneObject, objects: list[SceneObject], area: tuple[Array, Array], camera_x: float,
+                 obj: SceneObject, objects: list[SceneObject], area: Area, camera_x: float,
                  said: bool, taken: list[Array]) -> tuple[float, Move]:
     """The hand reaches ``obj``, carries it to a free spot in ``area`` and goes back to rest; the time after."""
     rest = _rest(person, hand)
@@ -349,7 +376,8 @@ def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: flo
     carry = Track()
     carry.key(t, obj.centre)
     # Away from every object, where it stood included (a move of a few cm is no move), and from where others were put.
-    dest = placed_visibly(rng, objects, area[0], area[1], 0.2, camera_x, taken, hiding=False)
+    dest = placed_visibly(rng, objects, area.lo, area.hi, 0.2, camera_x, taken, hiding=False, wider=area.wider,
+                          blocked=area.blocked)
     dest_centre = dest + obj.centre - np.array([obj.position[0], obj.position[1], TABLE_Z])
     lift = float(rng.uniform(0.12, 0.2))
     t += rng.uniform(1.3, 1.9)
@@ -367,10 +395,11 @@ def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: flo
 
 
 def _new_object(rng: np.random.Generator, objects: list[SceneObject], klass: str, colour: str,
-                kinds: dict[str, Any], area: tuple[Array, Array], camera_x: float) -> SceneObject:
+                kinds: dict[str, Any], area: Area, camera_x: float) -> SceneObject:
     """An object of ``klass`` and ``colour`` added to the scene in ``area``, seen and hiding nothing where it can."""
     shape, size, _, _ = kinds[klass]
-    p = placed_visibly(rng, objects, area[0], area[1], 0.16, camera_x, hiding=False)  # hiding nothing, hidden by nothing
+    p = placed_visibly(rng, objects, area.lo, area.hi, 0.16, camera_x, hiding=False, wider=area.wider,
+                       blocked=area.blocked)  # hiding nothing, hidden by nothing
     obj = SceneObject(max((o.ident for o in objects), default=1) + 1, klass, colour, shape, size,
                       p + (np.array([0, 0, size[0]]) if shape == "sphere" else 0))
     objects.append(obj)
@@ -378,7 +407,7 @@ def _new_object(rng: np.random.Generator, objects: list[SceneObject], klass: str
 
 
 def _another(rng: np.random.Generator, objects: list[SceneObject], kinds: dict[str, Any],
-             area: tuple[Array, Array], camera_x: float) -> SceneObject:
+             area: Area, camera_x: float) -> SceneObject:
     """A later step's object: of a class that nothing else in the scene is, so that its name singles it out (else
     in a colour of its class that nothing else has, and says)."""
     present = {o.class_id for o in objects}
@@ -395,7 +424,7 @@ def _another(rng: np.random.Generator, objects: list[SceneObject], kinds: dict[s
 
 
 def _distractor(rng: np.random.Generator, objects: list[SceneObject], target: Optional[SceneObject], kinds: dict[str, Any],
-                area: tuple[Array, Array], camera_x: float) -> SceneObject:
+                area: Area, camera_x: float) -> SceneObject:
     """The object moved but never named: the target's twin (its class, another colour) where the scene has one or
     the target's colour can be said; else another class."""
     if target is not None:

@@ -5,11 +5,12 @@ Positions are metres in ``world`` (z up); the table top is at TABLE_Z.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Optional
 
 import numpy as np
+from numpy.typing import NDArray
 
 from foa_cli.geometry import Array, rotation_about
 
@@ -128,6 +129,32 @@ class Appliance:
         result: Array = self.hinge + offset + np.array([0, 0, 0.1 * self.half[2]])
         return result
 
+    def hides(self, spot: Array, camera: Array, height: float = 0.06, radius: float = 0.05) -> bool:
+        """True when the door, open all the way, hides a thing ``height`` tall and ``radius`` wide at ``spot`` (on the
+        table) from ``camera``, in part: the line of sight to its middle, or to either side of it, crosses the door."""
+        side = np.array([-(spot[1] - camera[1]), spot[0] - camera[0], 0.0])
+        side = side / max(float(np.linalg.norm(side)), 1e-9) * radius
+        middle = spot + np.array([0.0, 0.0, height / 2])
+        return any(self._crosses(camera, middle + k * side) for k in (-1.0, 0.0, 1.0))
+
+    def _crosses(self, camera: Array, point: Array) -> bool:
+        """True when the segment from ``camera`` to ``point`` crosses the door, open all the way."""
+        centre, half, rot = self.door(self.max_angle)
+        a = rot.T @ (camera - centre)
+        b = rot.T @ (point - centre)
+        lo, hi = 0.0, 1.0
+        for k in range(3):  # the segment a + s (b - a), s in [0, 1], clipped to the box slab by slab
+            step = b[k] - a[k]
+            if abs(step) < 1e-12:
+                if abs(a[k]) > half[k]:
+                    return False
+                continue
+            s0, s1 = sorted(((-half[k] - a[k]) / step, (half[k] - a[k]) / step))
+            lo, hi = max(lo, s0), min(hi, s1)
+            if lo > hi:
+                return False
+        return True
+
     def door(self, angle: float) -> tuple[Array, Array, Array]:
         """Door centre, half extents and world_R_door."""
         rot = rotation_about(np.array([0, 0, 1.0]), self.yaw + angle)
@@ -158,7 +185,9 @@ ROOM_M = 0.12  # centres this far apart: two of the objects drawn (a bowl's radi
 
 
 def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Array, hi: Array, gap: float,
-                    camera_x: float, taken: Sequence[Array] = (), hiding: bool = True) -> Array:
+                    camera_x: float, taken: Sequence[Array] = (), hiding: bool = True,
+                    wider: Optional[tuple[Array, Array]] = None,
+                    blocked: Optional[Callable[[Array], bool]] = None) -> Array:
     """A destination at least ``gap`` from every object (and every spot ``taken``) that none of them hides from the
     camera (and, with ``hiding`` False, that hides none of them).
 
@@ -166,26 +195,41 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
     recordings out). On a crowded table, without a spot that satisfies both:
     the visible spot farthest from the others, when that leaves ``ROOM_M``
     (objects never stand in one another, and a move is never one of a few
-    cm, which is no move); else one at the gap that another object may hide
-    in part; else the spot farthest from the others.
+    cm, which is no move); else the same in ``wider`` (more of the table, where
+    a demonstrator puts a thing when the usual place is full); else one at the
+    gap that another object may hide in part; else the spot farthest from the others.
+    ``blocked``: what else hides a spot (an appliance's open door).
     """
-    spots = rng.uniform(lo, hi, size=(2000, 3))
     held = [o.position for o in objects] + list(taken)
-    clear = np.array([min((np.linalg.norm(p[:2] - q[:2]) for q in held), default=np.inf) for p in spots])
-    visible = np.array([not any(_in_front(q, p, camera_x) for q in held) for p in spots])
-    at_gap = clear >= gap
-    # In order: at the gap and in view, hiding nothing (asked with ``hiding`` False), or hidden by nothing; the
-    # farthest spot in view, when that leaves room; at the gap, hidden in part; else the farthest anywhere.
-    tiers = [visible & at_gap]
-    if not hiding:
-        hides = np.array([any(_in_front(p, q, camera_x) for q in held) for p in spots])
-        tiers.insert(0, visible & ~hides & at_gap)
-    farthest_seen = float(clear[visible].max()) if visible.any() else -np.inf
-    tiers += [visible & (clear == farthest_seen) & (farthest_seen >= min(ROOM_M, gap)), at_gap]
-    for tier in tiers:
-        if tier.any():
-            chosen: Array = spots[int(np.flatnonzero(tier)[0])]
-            return chosen
+
+    def look(lo: Array, hi: Array) -> tuple[Array, Array, NDArray[np.bool_]]:
+        spots = rng.uniform(lo, hi, size=(2000, 3))
+        clear = np.array([min((np.linalg.norm(p[:2] - q[:2]) for q in held), default=np.inf) for p in spots])
+        visible = np.array([not any(_in_front(q, p, camera_x) for q in held) and not (blocked and blocked(p)) for p in spots])
+        return spots, clear, visible
+
+    def in_view(spots: Array, clear: Array, visible: NDArray[np.bool_]) -> Optional[Array]:
+        """At the gap and in view (hiding nothing, asked with ``hiding`` False, first); the farthest in view with room."""
+        tiers = [visible & (clear >= gap)]
+        if not hiding:
+            hides = np.array([any(_in_front(p, q, camera_x) for q in held) for p in spots])
+            tiers.insert(0, tiers[0] & ~hides)
+        farthest = float(clear[visible].max()) if visible.any() else -np.inf
+        tiers.append(visible & (clear == farthest) & (farthest >= min(ROOM_M, gap)))
+        for tier in tiers:
+            if tier.any():
+                chosen: Array = spots[int(np.flatnonzero(tier)[0])]
+                return chosen
+        return None
+
+    spots, clear, visible = look(lo, hi)
+    if (found := in_view(spots, clear, visible)) is not None:
+        return found
+    if wider is not None and (found := in_view(*look(*wider))) is not None:
+        return found
+    if (clear >= gap).any():  # at the gap, hidden in part
+        hidden: Array = spots[int(np.flatnonzero(clear >= gap)[0])]
+        return hidden
     best: Array = spots[int(np.argmax(clear))]
     return best
 
