@@ -235,7 +235,12 @@ detect:
   noise_k: 2.5                 # (float) or this many times the hold's jitter (robust), when larger
   closure_max_s: 0.3           # (float) the window is at most this long: the fingers close (or open) within it; a surface crossing farther from the approach's end is cut to it
   window_at: 0.5               # (float) where in the window the moment is taken: 0 its surface end (the tip within closure_m), 1 the approach's end
-  contact_margin_m: 0.03       # (float) the hand's dwell lasts while it stays within this of its position at the closest approach ...
+  # The dwell's margin: above what a still hand tip strays in a real tracker (the Kinect v2 skeletons of
+  # shared/fixtures/real: 27 mm from its median within 0.6 s, 99th percentile of 27 still windows), so that one
+  # hold is not cut in two. At 0.03 a hold whose joint the tracker only inferred for a while was cut, and the
+  # release found where the object came to rest, 0.2-0.6 s early (at 0.04, 5 more of the 1,200 steps of
+  # make eval-steps SEED=0 and 1 had their release within 0.2 s; our synthesizer's data).
+  contact_margin_m: 0.04       # (float) the hand's dwell lasts while it stays within this of its position at the closest approach ...
   dwell_gap_s: 0.2             # (float) ... across excursions at most this long (a tracker's inferred joint drifts off and back; a departure does not return)
   onset: min-jerk              # (str) min-jerk: the approach ends where a minimum-jerk fit of its deceleration ends (and the departure begins where its fit begins); margin: the ends of the dwell
   smooth_samples: 3            # (int) median filter over hand-object distance samples

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: f18f8851ec6f2745
+inputs_sha256: 9a2c46d0d221e9f9
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -13,8 +13,8 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000005059847382
-    t: 5.059847
+    stamp_ns: 1760000005058180715
+    t: 5.058181
     location:
     - 8
     - -5
@@ -24,8 +24,8 @@ tasks:
     - -0.7413
     - 0.8182
   release:
-    stamp_ns: 1760000007593190849
-    t: 7.593191
+    stamp_ns: 1760000007598190849
+    t: 7.598191
     location:
     - 5
     - -2

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 261c4a2e0bf478b4
+inputs_sha256: 000e6e211bd1443d
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -24,8 +24,8 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007162540233
-    t: 7.16254
+    stamp_ns: 1760000007199206899
+    t: 7.199207
     location:
     - 9
     - -6
@@ -36,13 +36,13 @@ tasks:
     - 0.9758
   circle:
     centre:
-    - 1.5184
-    - -1.5003
-    - 0.9873
-    radius: 0.6814
+    - 1.5175
+    - -1.5014
+    - 0.9879
+    radius: 0.6827
     axis:
-    - -0.0138
-    - -0.0195
+    - -0.0144
+    - -0.0201
     - -0.9997
-    angle: 1.1697
+    angle: 1.1488
     rms_m: 0.0077

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: ae1b3b7625e4d2cb
+inputs_sha256: 053be9e70401884e
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
