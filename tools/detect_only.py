@@ -4,7 +4,8 @@ detector and select again: a few seconds a recording instead of a minute.
 
     python tools/detect_only.py DATA RUNS [--set detect.KEY=VALUE ...] [--group condition|kinematics]
 
-Prints the verbal FoA's table as ``foa eval`` does (report.md), and the recordings whose grasp or release is
+Prints the verbal FoA's table as ``foa eval`` does (report.md); on sequences, every step scored and the whole
+sequences right; and the recordings (steps) whose grasp or release is
 more than 0.2 s off, with their signed errors.
 """
 
@@ -15,26 +16,35 @@ from pathlib import Path
 
 from foa_cli import artifacts, pipeline
 from foa_cli.config import load_config
-from foa_cli.eval.outcome import Outcome, markdown_table, outcome, summarise, truth_of
+from foa_cli.eval.outcome import (
+    Outcome,
+    markdown_table,
+    sequence_rows,
+    sequence_table,
+    step_outcomes,
+    summarise,
+    truth_of,
+)
 from foa_cli.eval.runner import every_point
 from foa_cli.recording.files import find_recordings, recording_name
-from foa_cli.stages.detect.stage import Event, grasp_release
+from foa_cli.stages.detect.stage import Event, grasp_release_steps
 
 
-def one(cfg_over: tuple[str, ...], rec_path: Path, runs: Path) -> Outcome:
+def one(cfg_over: tuple[str, ...], rec_path: Path, runs: Path) -> list[Outcome]:
+    """Every step's outcome (one, on a recording of one manipulation), as ``foa eval`` scores them."""
     cfg = every_point(load_config(None, cfg_over))
     truth = truth_of(rec_path)
     assert truth is not None
     name = recording_name(rec_path)
     folder = artifacts.stage_dir(runs, name)
     if not (folder / artifacts.SELECT_NPZ).exists():
-        return outcome(name, truth, "verbal-foa", None, None, "no select.npz")
+        return step_outcomes(name, truth, "verbal-foa", [], "no select.npz")
     rec = pipeline.shared_recording(rec_path, cfg)
     arrays = artifacts.read_npz(folder / artifacts.SELECT_NPZ, artifacts.SELECT_SCHEMA)
-    result, _, _ = grasp_release(rec, arrays, arrays["target_mask"], cfg)
-    g = Event.of(rec, result.grasp).to_doc() if result.grasp else None
-    r = Event.of(rec, result.release).to_doc() if result.release else None
-    return outcome(name, truth, "verbal-foa", g, r)
+    masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
+    results, _, _ = grasp_release_steps(rec, arrays, masks, cfg)
+    return step_outcomes(name, truth, "verbal-foa", [(Event.of(rec, r.grasp).to_doc() if r.grasp else None,
+                                                       Event.of(rec, r.release).to_doc() if r.release else None) for r in results])
 
 
 def main() -> None:
@@ -49,9 +59,21 @@ def main() -> None:
     recs = [r for r in find_recordings(args.data) if truth_of(r) is not None]
     over = tuple(args.overrides)
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        outs = list(pool.map(one, [over] * len(recs), recs, [args.runs] * len(recs)))
-    print(markdown_table(summarise(outs)))
-    print(markdown_table(summarise([o for o in outs if o.kinematics], "kinematics"), "kinematics"))
+        outs = [o for per in pool.map(one, [over] * len(recs), recs, [args.runs] * len(recs)) for o in per]
+    firsts = [o for o in outs if o.step == 1]
+    print(markdown_table(summarise(firsts)))
+    if any(o.steps > 1 for o in outs):
+        print(sequence_table(sequence_rows(outs)))
+        whole: dict[str, list[bool]] = {}
+        for name in dict.fromkeys(o.recording for o in outs):
+            mine = [o for o in outs if o.recording == name]
+            right = all(o.grasp_err is not None and o.release_err is not None and abs(o.grasp_err) <= 0.2
+                        and abs(o.release_err) <= 0.2 for o in mine)
+            whole.setdefault(f"{len(mine)} steps", []).append(right)
+            if mine[0].condition in ("moved", "both"):
+                whole.setdefault("moved or both", []).append(right)
+        print("whole sequences right:", ", ".join(f"{k} {sum(v)}/{len(v)}" for k, v in sorted(whole.items())))
+    print(markdown_table(summarise([o for o in firsts if o.kinematics], "kinematics"), "kinematics"))
     for key in ("grasp_err", "release_err"):
         errs = [getattr(o, key) for o in outs]
         within = sum(e is not None and abs(e) <= 0.2 for e in errs)
@@ -61,7 +83,7 @@ def main() -> None:
         bad = [f"{k} " + ("missing" if v is None else f"{v:+.2f}")
                for k, v in (("grasp", o.grasp_err), ("release", o.release_err)) if v is None or abs(v) > 0.2]
         if bad or o.error:
-            print(o.recording, o.kinematics, *bad, o.error)
+            print(o.recording, f"step {o.step}/{o.steps}" if o.steps > 1 else "", o.kinematics, *bad, o.error)
 
 
 if __name__ == "__main__":
