@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from foa_cli import artifacts, pipeline
 from foa_cli.config import load_config
@@ -63,16 +64,16 @@ def main() -> None:
     firsts = [o for o in outs if o.step == 1]
     print(markdown_table(summarise(firsts)))
     if any(o.steps > 1 for o in outs):
-        print(sequence_table(sequence_rows(outs)))
-        whole: dict[str, list[bool]] = {}
-        for name in dict.fromkeys(o.recording for o in outs):
-            mine = [o for o in outs if o.recording == name]
-            right = all(o.grasp_err is not None and o.release_err is not None and abs(o.grasp_err) <= 0.2
-                        and abs(o.release_err) <= 0.2 for o in mine)
-            whole.setdefault(f"{len(mine)} steps", []).append(right)
-            if mine[0].condition in ("moved", "both"):
-                whole.setdefault("moved or both", []).append(right)
-        print("whole sequences right:", ", ".join(f"{k} {sum(v)}/{len(v)}" for k, v in sorted(whole.items())))
+        rows = sequence_rows(outs)
+        print(sequence_table(rows))
+
+        def whole(label: str, rows: list[dict[str, Any]]) -> str:
+            right = round(sum(r["sequence_within_0.2"] * r["recordings"] for r in rows))
+            return f"{label} {right}/{sum(r['recordings'] for r in rows)}"
+
+        print("whole sequences right:", ", ".join(
+            [whole(f"{n} steps", [r for r in rows if r["steps"] == n]) for n in sorted({r["steps"] for r in rows})]
+            + [whole("moved or both", [r for r in rows if r["condition"] in ("moved", "both")])]))
     print(markdown_table(summarise([o for o in firsts if o.kinematics], "kinematics"), "kinematics"))
     for key in ("grasp_err", "release_err"):
         errs = [getattr(o, key) for o in outs]

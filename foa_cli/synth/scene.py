@@ -135,31 +135,31 @@ class Appliance:
         side = np.array([-(spot[1] - camera[1]), spot[0] - camera[0], 0.0])
         side = side / max(float(np.linalg.norm(side)), 1e-9) * radius
         middle = spot + np.array([0.0, 0.0, height / 2])
-        return any(self._crosses(camera, middle + k * side) for k in (-1.0, 0.0, 1.0))
-
-    def _crosses(self, camera: Array, point: Array) -> bool:
-        """True when the segment from ``camera`` to ``point`` crosses the door, open all the way."""
         centre, half, rot = self.door(self.max_angle)
         a = rot.T @ (camera - centre)
-        b = rot.T @ (point - centre)
-        lo, hi = 0.0, 1.0
-        for k in range(3):  # the segment a + s (b - a), s in [0, 1], clipped to the box slab by slab
-            step = b[k] - a[k]
-            if abs(step) < 1e-12:
-                if abs(a[k]) > half[k]:
-                    return False
-                continue
-            s0, s1 = sorted(((-half[k] - a[k]) / step, (half[k] - a[k]) / step))
-            lo, hi = max(lo, s0), min(hi, s1)
-            if lo > hi:
-                return False
-        return True
+        return any(_crosses_box(a, rot.T @ (middle + k * side - centre), half) for k in (-1.0, 0.0, 1.0))
 
     def door(self, angle: float) -> tuple[Array, Array, Array]:
         """Door centre, half extents and world_R_door."""
         rot = rotation_about(np.array([0, 0, 1.0]), self.yaw + angle)
         local = np.array([self.half[0], 0.015, 0.0])
         return self.hinge + rot @ local, np.array([self.half[0], 0.015, self.half[2] * 0.97]), rot
+
+
+def _crosses_box(a: Array, b: Array, half: Array) -> bool:
+    """True when the segment from ``a`` to ``b`` (in a box's frame) crosses the box of ``half`` extents."""
+    lo, hi = 0.0, 1.0
+    for k in range(3):  # the segment a + s (b - a), s in [0, 1], clipped to the box slab by slab
+        step = b[k] - a[k]
+        if abs(step) < 1e-12:
+            if abs(a[k]) > half[k]:
+                return False
+            continue
+        s0, s1 = sorted(((-half[k] - a[k]) / step, (half[k] - a[k]) / step))
+        lo, hi = max(lo, s0), min(hi, s1)
+        if lo > hi:
+            return False
+    return True
 
 
 def _place_free(rng: np.random.Generator, taken: list[Array], lo: Array, hi: Array, gap: float,
