@@ -16,6 +16,7 @@ import numpy as np
 from foa_cli.geometry import Array, rotation_about
 from foa_cli.synth.motion import Kinematics, Track, body_joints
 from foa_cli.synth.scene import (
+    APPLIANCE_ID,
     APPLIANCES,
     COLOURS_BGR,
     DRAWN_APPLIANCES,
@@ -179,7 +180,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         half, (x, y, yaw), spoken = DRAWN_APPLIANCES[klass]
         centre = np.array([x + rng.uniform(-0.1, 0.1), y + rng.uniform(-0.1, 0.1), half[2]])
         # Opened 50 to 70 degrees: wider, the door swings between the camera and the demonstrator.
-        appliance = Appliance(1, klass, centre, np.array(half), float(rng.uniform(0.9, 1.2)),
+        appliance = Appliance(APPLIANCE_ID, klass, centre, np.array(half), float(rng.uniform(0.9, 1.2)),
                               yaw + float(rng.uniform(-0.08, 0.08)), drawn=True)
         target = None
         objects = []
@@ -193,7 +194,7 @@ def build(scenario: str, condition: str, seed: int, photos: bool = False, durati
         klass = str(rng.choice(list(APPLIANCES)))
         half, floor, spoken = APPLIANCES[klass]
         centre = np.array([1.0, -0.55 if klass == "microwave" else -1.08, floor + half[2]])
-        appliance = Appliance(1, klass, centre, np.array(half), float(rng.uniform(1.2, 1.7)))
+        appliance = Appliance(APPLIANCE_ID, klass, centre, np.array(half), float(rng.uniform(1.2, 1.7)))
         target = None
         objects = []
         if spatial:

@@ -96,6 +96,11 @@ class SceneObject:
         return np.array(COLOURS_BGR.get(self.colour) or EXTRA_BGR[self.colour], dtype=np.float64)
 
 
+# The appliance's own identity in the renderer's buffer, never an object's: the recorded detector boxes each
+# identity's pixels, so an appliance sharing the table's first object's identity was boxed with that object.
+APPLIANCE_ID = 80
+
+
 @dataclass
 class Appliance:
     """A box with a door on its local +y face, hinged at its local -x edge, turned ``yaw`` about z."""
