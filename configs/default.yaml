@@ -249,7 +249,8 @@ detect:
   speed_smooth_s: 0.15         # (float) the speed is averaged over this for the walk: one jittery sample of a real tracker would end it
   max_reach_s: 2.0             # (float) the deceleration fitted is at most this long (a reach lasts about 1 s)
   still_search_s: 1.0          # (float) the dwell is the stillest moment within this of Eq. 1's closest approach (a carried object's centre can pass the voxel's mid-reach)
-  still_half_s: 0.15           # (float) stillness is the tip's spread over this either side of a sample
+  still_half_s: 0.15           # (float) stillness is measured over this either side of a sample (still_by)
+  still_by: displacement       # (str) how still the hand is at a sample: displacement, how far the median of the tip over the next still_half_s lies from the median over the last (a tracker's jitter averages out); spread, the tips' median distance from their median over both (a jitter of 2 cm, as a hand 8 px long in a video has, hides the hold)
   dwell_seed_s: 0.1            # (float) the dwell's centre is first taken over this either side of the stillest moment
   # The departure is measured from where the hand left (the median of the dwell's last dwell_end_s), the approach to the
   # dwell's middle: a real tracker's hand tip shifts by a few cm within a hold (an inferred joint drifts off), and

@@ -190,6 +190,7 @@ class DetectConfig:
     max_reach_s: float
     still_search_s: float
     still_half_s: float
+    still_by: str
     dwell_seed_s: float
     dwell_end_s: float
     credible_dwell_s: float
@@ -342,6 +343,7 @@ def _check_ranges(cfg: Config) -> None:
                "detect.change_across": (cfg.detect.change_across, ("visit", "dwell")),
                "detect.existence_frames": (cfg.detect.existence_frames, ("detected", "all")),
                "detect.onset": (cfg.detect.onset, ("min-jerk", "margin")),
+               "detect.still_by": (cfg.detect.still_by, ("displacement", "spread")),
                "detect.contact": (cfg.detect.contact, ("window", "surface", "stillness")),
                "select.measure.onnx.layout": (cfg.select.measure.onnx.layout, ("yolov8", "yolov5"))}
     for key, (value, allowed) in choices.items():

@@ -336,3 +336,25 @@ def test_the_departure_is_measured_from_where_the_hand_left_not_from_a_shift_wit
     middle = dataclasses.replace(cfg.detect, dwell_end_s=0.0)
     _, early, _ = dwell(secs, tips, i, (0, len(secs) - 1), middle)
     assert early <= 4.0 - 0.15
+
+
+def test_under_a_videos_jitter_the_hold_is_found_where_the_hand_holds_not_where_it_still_moves(cfg: Config) -> None:
+    """A hand tip that jitters by 1.5 cm an axis (a hand 8 px long in a plain video) ends a door's swing at 0.25 m/s and
+    holds the handle for 1 s. Over +-0.15 s, the moving hand's spread is about its jitter, as the holding hand's is, so the
+    stillest moment by spread fell in the swing in 11 of 50 draws: the hold was cut short there and the release found
+    0.7-1.1 s early (plane-s0's open recordings). The displacement between the medians before and after a moment
+    averages the jitter out."""
+    from foa_cli.stages.detect.contact import _stillest
+
+    secs = np.arange(0.0, 3.0, 1 / 30)
+    x = np.where(secs < 1.0, 0.25 * (secs - 1.0), 0.0) + np.where(secs > 2.0, 0.5 * (secs - 2.0), 0.0)
+    path = np.stack([x, np.zeros_like(x), np.zeros_like(x)], axis=1)
+    i = int(np.searchsorted(secs, 0.85))  # Eq. 1's closest approach, late in the swing
+    found = {"displacement": 0, "spread": 0}
+    for seed in range(50):
+        tips = path + np.random.default_rng(seed).normal(0, 0.015, path.shape) * np.array([1, 1, 0])
+        for mode in found:
+            k = _stillest(secs, tips, i, (0, len(secs) - 1), dataclasses.replace(cfg.detect, still_by=mode))
+            found[mode] += int(1.0 <= secs[k] <= 2.0)
+    assert found["displacement"] == 50
+    assert found["spread"] <= 45

@@ -120,16 +120,31 @@ def _stillest(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: Dete
     object's centre passes the voxel's); the dwell it belongs to is the
     stillest moment of the same visit: within ``near`` (the run of samples
     around ``i`` within the distance limit) and ``cfg.still_search_s`` of ``i``.
+    Stillness (``cfg.still_by``) is the hand's displacement across the moment,
+    between the medians of its tip over ``cfg.still_half_s`` before and after:
+    a tracker's jitter, which makes every moment's spread about the same
+    where it is large, averages out of the medians, and a hand that travels
+    still moves them apart.
     """
     lo = max(near[0], int(np.searchsorted(secs, secs[i] - cfg.still_search_s)))
     hi = min(near[1] + 1, int(np.searchsorted(secs, secs[i] + cfg.still_search_s, side="right")))
-    best, best_spread = i, np.inf
+    best, best_moved = i, np.inf
     for k in range(lo, hi):
-        near = tips[(secs >= secs[k] - cfg.still_half_s) & (secs <= secs[k] + cfg.still_half_s)]
-        spread = float(np.median(np.linalg.norm(near - np.median(near, axis=0), axis=1))) + 0.002 * abs(secs[k] - secs[i])
-        if spread < best_spread:
-            best, best_spread = k, spread
+        moved = _motion(secs, tips, k, cfg) + 0.002 * abs(secs[k] - secs[i])
+        if moved < best_moved:
+            best, best_moved = k, moved
     return best
+
+
+def _motion(secs: Array, tips: Array, k: int, cfg: DetectConfig) -> float:
+    """How much the hand moves about sample ``k`` (m), as ``cfg.still_by`` measures it."""
+    half = cfg.still_half_s
+    if cfg.still_by == "spread":
+        near = tips[(secs >= secs[k] - half) & (secs <= secs[k] + half)]
+        return float(np.median(np.linalg.norm(near - np.median(near, axis=0), axis=1)))
+    before = tips[(secs >= secs[k] - half) & (secs <= secs[k])]
+    after = tips[(secs >= secs[k]) & (secs <= secs[k] + half)]
+    return float(np.linalg.norm(np.median(after, axis=0) - np.median(before, axis=0)))
 
 
 def dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectConfig) -> tuple[float, float, int]:

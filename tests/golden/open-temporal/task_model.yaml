@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 9a2c46d0d221e9f9
+inputs_sha256: 768d1381142f1add
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -24,8 +24,8 @@ tasks:
     - -0.7413
     - 0.8182
   release:
-    stamp_ns: 1760000007598190849
-    t: 7.598191
+    stamp_ns: 1760000007599446880
+    t: 7.599447
     location:
     - 5
     - -2

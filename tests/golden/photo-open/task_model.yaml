@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 000e6e211bd1443d
+inputs_sha256: fac4683fc2f30610
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -13,8 +13,8 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000004602404147
-    t: 4.602404
+    stamp_ns: 1760000004601681518
+    t: 4.601682
     location:
     - 14
     - -9
@@ -24,8 +24,8 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007199206899
-    t: 7.199207
+    stamp_ns: 1760000007199167945
+    t: 7.199168
     location:
     - 9
     - -6
