@@ -112,7 +112,8 @@ def test_on_a_crowded_table_objects_never_stand_in_one_another_and_every_move_is
 def test_an_appliance_is_boxed_alone_and_every_object_beside_it_has_a_box_of_its_own(seed: int) -> None:
     """The recorded detector boxes each identity's pixels. The appliance shared its identity with the table's first
     object, so in open spatial recordings the fridge's box reached out to a bowl on the table, and the bowl had no
-    box: in the image plane its pixels were the fridge's silhouette, and 6 of 24 such recordings had no grasp."""
+    box: in the image plane its pixels were the fridge's silhouette, and 6 of 24 such recordings had no grasp or release.
+    (The box's width is only a sanity check: under that bug the identity's pixels were the union too.)"""
     d = demo.build("open", "spatial", seed)
     assert d.appliance is not None and d.objects
     idents = [o.ident for o in d.objects] + [d.appliance.ident]
