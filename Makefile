@@ -63,7 +63,8 @@ bench: setup
 	$(BIN)/python bench/bench.py
 
 # The paper's comparison (issue: foa eval): a test set of 24 recordings per scenario and condition, a training
-# set of 24 clean ones per scenario (another seed) for the BSN baseline, and the report. SEED=n for another seed.
+# set of 24 clean ones per scenario (another seed) for the BSN baseline, and the report; then the sequences and the
+# image plane (eval-steps, eval-plane). SEED=n for another seed.
 # Recordings already written with the same seed and options are kept.
 EVAL_N ?= 24
 EVAL_DIR ?= eval-data
@@ -73,6 +74,7 @@ eval: setup
 	$(FOA) eval-train $(EVAL_DIR)/train-s$(SEED) -o models/bsn-s$(SEED).pt --jobs 2
 	$(FOA) eval $(EVAL_DIR)/test-s$(SEED) -o report/s$(SEED) --model models/bsn-s$(SEED).pt --jobs 2
 	$(MAKE) eval-steps SEED=$(SEED)
+	$(MAKE) eval-plane SEED=$(SEED)
 
 # Sequences (README: every step is detected): STEPS_N per scenario and condition of two steps, and of three
 # (another seed, so their names differ), every condition, the moved distractors included; scored per step.
