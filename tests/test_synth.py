@@ -112,25 +112,28 @@ def test_on_a_crowded_table_objects_never_stand_in_one_another_and_every_move_is
 def test_an_appliance_is_boxed_alone_and_every_object_beside_it_has_a_box_of_its_own(seed: int) -> None:
     """The recorded detector boxes each identity's pixels. The appliance shared its identity with the table's first
     object, so in open spatial recordings the fridge's box reached out to a bowl on the table, and the bowl had no
-    box: in the image plane its pixels were the fridge's silhouette, and 6 of 24 such recordings had no grasp or release.
-    (The box's width is only a sanity check: under that bug the identity's pixels were the union too.)"""
+    box: in the image plane its pixels were the fridge's silhouette, and 6 of 24 such recordings had no grasp or release."""
     d = demo.build("open", "spatial", seed)
     assert d.appliance is not None and d.objects
     idents = [o.ident for o in d.objects] + [d.appliance.ident]
     assert len(set(idents)) == len(idents)
-    opts = record.SynthOptions(width=320, height=180)
-    r = record.rig(opts.width, opts.height, record.view_of(d.scenario, opts.photos))
-    cam = Camera(opts.width, opts.height, r["k"], r["d"], r["world_T_base"] @ r["base_T_rgb"])
-    buf = empty_buffers(cam)
-    for prim in record.static_scene(d) + record.dynamic_prims(d, 0.0):
-        draw(cam, buf, prim)
-    ys, xs = np.nonzero(buf.ident == d.appliance.ident)
+    r = record.rig(320, 180, record.view_of(d.scenario, False))
+    cam = Camera(320, 180, r["k"], r["d"], r["world_T_base"] @ r["base_T_rgb"])
+
+    def rendered(scene: demo.Demo) -> np.ndarray:
+        buf = empty_buffers(cam)
+        for prim in record.static_scene(scene) + record.dynamic_prims(scene, 0.0):
+            draw(cam, buf, prim)
+        return buf
+
+    buf = rendered(d)
+    _, alone = np.nonzero(rendered(dataclasses.replace(d, objects=[])).ident == d.appliance.ident)
     msg = record._detections(d, buf, np.random.default_rng(0), 0)
     boxes = [(b["results"][0]["hypothesis"]["class_id"], b["bbox"]) for b in msg["detections"]]
     own = [bb for k, bb in boxes if k == d.appliance.class_id]
     assert own, "the appliance was not boxed"
-    for bb in own:  # the box is the appliance's pixels' extent (within the recorded detector's 6% and 2% noise)
-        assert bb["size_x"] <= 1.1 * (xs.max() + 1 - xs.min())
+    for bb in own:  # no wider than the appliance drawn alone (with the recorded detector's 6% and 2% noise)
+        assert bb["size_x"] <= 1.1 * (alone.max() + 1 - alone.min())
     for o in d.objects:
         oy, ox = np.nonzero(buf.ident == o.ident)
         if len(ox) >= 60:  # as many pixels as the recorded detector needs: a box of its class about them
