@@ -206,6 +206,7 @@ detect:
   window_fraction: 0.1         # (float) existence probability smoothing window, fraction of the demonstration (paper Fig. 4)
   window_max_s: 2.0            # (float) the window is at most this long, so a long recording does not blur a short manipulation away
   existence_frames: detected   # (str) detected | all: the frames the existence probability is measured over: those in which the target was detected somewhere (a frame that missed it, or in which a hand hid it, says nothing of where it is), or every frame looked at (the paper's)
+  hidden_hand_s: 0.5          # (float) with existence_frames: detected, a target that first appears or last vanishes with no hand tip within max_hand_distance_m of it (known within this of the sighting) was there unseen: the frames before (after) say nothing; else it was brought into (carried out of) view and is not there. 0: always not there
   min_detections: 2            # (int) a voxel needs more than one target detection (paper III-B-3)
   location: points             # (str) points: voxels occupied by the target's points; centroid: the voxel of each detection's mean (the paper)
   min_voxel_points: 8          # (int) points of one detection that make a voxel occupied (location: points)

@@ -167,6 +167,7 @@ class DetectConfig:
     window_fraction: float
     window_max_s: float
     existence_frames: str
+    hidden_hand_s: float
     min_detections: int
     location: str
     visits: str

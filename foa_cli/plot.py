@@ -16,7 +16,8 @@ from foa_cli import artifacts  # noqa: E402
 from foa_cli.config import Config  # noqa: E402
 from foa_cli.geometry import apply, invert  # noqa: E402
 from foa_cli.recording.reader import Recording  # noqa: E402
-from foa_cli.stages.detect.events import counted_frames, existence_window, smooth_existence  # noqa: E402
+from foa_cli.stages.detect.events import counted_frames, existence_window, hidden_ends, smooth_existence  # noqa: E402
+from foa_cli.stages.detect.locations import locations  # noqa: E402
 
 
 def _save(fig: Any, path: Path) -> None:
@@ -68,7 +69,10 @@ def timing_figure(rec: Recording, cfg: Config, sel: dict[str, Any], det: dict[st
         axes[0, col].plot(rec.t(skeleton.stamps_ns), dist, lw=1)
         target = sel["target_mask"]
         hit = (sel["occ_det"][:, None] == np.flatnonzero(target)[None, :]).any(axis=1) & np.all(sel["occ_voxel"] == event["voxel"], axis=1)
-        shown, weights = counted_frames(frames, sel["stamp_ns"][target], cfg.detect)  # as detect measures it
+        loc = locations(sel, target, cfg.select.measure.voxel_size_m, cfg.detect)
+        hidden = hidden_ends(loc, skeleton.stamps_ns, {"left": skeleton.joint(cfg.recording.handtip_left),
+                                                       "right": skeleton.joint(cfg.recording.handtip_right)}, cfg.detect)
+        shown, weights = counted_frames(frames, sel["stamp_ns"][target], cfg.detect, hidden)  # as detect measures it
         seen = np.isin(shown, sel["stamp_ns"][sel["occ_det"][hit]])
         axes[1, col].plot(rec.t(shown), smooth_existence(seen.astype(float), shown, window, weights), lw=1)
         axes[1, col].axhline(cfg.detect.existence_threshold, color="grey", lw=0.8)

@@ -82,6 +82,26 @@ def test_frames_that_missed_the_target_are_not_its_absence(cfg: Config) -> None:
     assert choose(candidates(sparse, frames, hand_t, hands, every, cfg.select.shape), every).grasp is None
 
 
+def test_a_target_hidden_where_no_hand_is_near_is_still_there(cfg: Config) -> None:
+    """After the release the cup at B is seen until 7.5 s, then no more (another object set down before it, the
+    demonstrator standing in front), while both hands are half a metre away: it vanished unseen, not carried
+    off, and the frames after its last sighting say nothing of where it is. Counted as its absence, they put its
+    existence at B after the release below the threshold, and the release is lost."""
+    loc, frames, hand_t, hands = _scene()
+    kept = np.flatnonzero(loc.det_stamp_ns < 7.5 * S)
+    hidden = Locations(loc.det_stamp_ns[kept], loc.det_extent[kept], np.arange(len(kept)), loc.obs_voxel[kept],
+                       loc.obs_centroid[kept])
+    assert cfg.detect.hidden_hand_s > 0
+    result = choose(candidates(hidden, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect)
+    assert result.release is not None and result.release.event_ns / S == pytest.approx(6.0, abs=0.1)
+    assert result.release.p_after >= 0.9
+    never = dataclasses.replace(cfg.detect, hidden_hand_s=0.0)
+    assert choose(candidates(hidden, frames, hand_t, hands, never, cfg.select.shape), never).release is None
+    # Carried out of view (the hand at the cup when it was last seen), it is not there after its last sighting.
+    carried = dict(hands, right=np.where((hand_t / S >= 7.0)[:, None], np.array([1.0, 0.55, 0.8]), hands["right"]))
+    assert choose(candidates(hidden, frames, hand_t, carried, cfg.detect, cfg.select.shape), cfg.detect).release is None
+
+
 def test_a_grasp_whose_hand_never_left_the_distance_limit_before_a_closer_pass_is_still_a_candidate(cfg: Config) -> None:
     """In a sequence the cup is set down 16 cm from where it stood, so the hand stays within Eq. 1's 0.2 m of its
     old place from the grasp to the release, and on its way back passes closer to it than at the grasp: the one

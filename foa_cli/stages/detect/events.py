@@ -124,21 +124,61 @@ def frame_weights(stamps_ns: NDArray[np.int64]) -> Array:
     return result
 
 
-def counted_frames(frame_stamps: NDArray[np.int64], det_stamps: NDArray[np.int64],
-                   cfg: DetectConfig) -> tuple[NDArray[np.int64], Array]:
+def counted_frames(frame_stamps: NDArray[np.int64], det_stamps: NDArray[np.int64], cfg: DetectConfig,
+                   hidden: tuple[bool, bool] = (False, False)) -> tuple[NDArray[np.int64], Array]:
     """The frames the existence probability is measured over (``detect.existence_frames``), and the time each
     stands for (:func:`frame_weights`, of all the frames: a frame left out does not lend its share to those kept).
     Every frame looked at (``all``, the paper's), or (``detected``) all but those between two sightings of the
     target that found it nowhere. Such a frame says nothing of where it is (the detector missed it, a hand hid
-    it); before the target is first seen and after it is last seen, it is not there (carried out of view)."""
+    it). Before the target is first seen and after it is last seen, it is not there (carried out of view), unless
+    ``hidden`` says (for the frames before, and after) that it appeared or vanished with no hand near it
+    (:func:`hidden_ends`): then it stood there unseen, and those frames say nothing either."""
     weights = frame_weights(frame_stamps)
     seen = np.isin(frame_stamps, det_stamps)
     if cfg.existence_frames != "detected" or seen.sum() < 2:
         return frame_stamps, weights
     first, last = np.flatnonzero(seen)[[0, -1]]
     at = np.arange(len(seen))
-    keep = seen | (at < first) | (at > last)
+    keep = seen | ((at < first) & (not hidden[0])) | ((at > last) & (not hidden[1]))
     return frame_stamps[keep], weights[keep]
+
+
+def hidden_ends(loc: Locations, hand_stamps: NDArray[np.int64], hands: dict[str, Array],
+                cfg: DetectConfig) -> tuple[bool, bool]:
+    """Whether the target appeared (first sighting) and vanished (last sighting) with no hand near it.
+
+    An object carried out of view vanishes in the hand, and one brought into
+    view appears in it; one that vanishes where no hand is near was hidden
+    (an object set down in front of it, the demonstrator standing before it),
+    and one that appears so was there unseen (a door opened on it). Near:
+    within ``max_hand_distance_m`` of its points, at a hand tip known within
+    ``hidden_hand_s`` of the sighting; with no hand tip known then, it is not
+    hidden (the paper's reading). ``hidden_hand_s`` <= 0: never hidden.
+    """
+    if cfg.hidden_hand_s <= 0 or len(loc.det_stamp_ns) == 0:
+        return False, False
+    half = int(cfg.hidden_hand_s * 1e9)
+
+    def hidden(stamp: int) -> bool:
+        dets = np.flatnonzero(loc.det_stamp_ns == stamp)
+        points = loc.surf_xyz[np.isin(loc.surf_det, dets)]
+        if not len(points):
+            points = loc.obs_centroid[np.isin(loc.obs_det, dets)]
+        if not len(points):
+            return False
+        near = np.abs(hand_stamps.astype(np.int64) - stamp) <= half
+        known = False
+        for tips in hands.values():
+            at = tips[near]
+            at = at[np.all(np.isfinite(at), axis=1)]
+            if len(at):
+                known = True
+                d = np.sqrt(((at[:, None, :] - points[None, ::max(1, len(points) // 200), :]) ** 2).sum(-1)).min()
+                if d <= cfg.max_hand_distance_m:
+                    return False
+        return known
+
+    return hidden(int(loc.det_stamp_ns.min())), hidden(int(loc.det_stamp_ns.max()))
 
 
 def smooth_existence(exists: Array, stamps_ns: NDArray[np.int64], window_s: float, weights: Optional[Array] = None) -> Array:
@@ -173,7 +213,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
         return out
     window = existence_window(frame_stamps, cfg, steps)
     span_ns = int(window * 1e9)
-    frame_stamps, weights = counted_frames(frame_stamps, loc.det_stamp_ns, cfg)
+    frame_stamps, weights = counted_frames(frame_stamps, loc.det_stamp_ns, cfg, hidden_ends(loc, hand_stamps, hands, cfg))
     frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
     voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
     for v, voxel in enumerate(voxels):

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: fac4683fc2f30610
+inputs_sha256: 43d873d5ddbe12ab
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 8b10a497411d1237
+inputs_sha256: ad77f43a21ac2fc7
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
