@@ -210,6 +210,12 @@ detect:
   min_detections: 2            # (int) a voxel needs more than one target detection (paper III-B-3)
   location: points             # (str) points: voxels occupied by the target's points; centroid: the voxel of each detection's mean (the paper)
   min_voxel_points: 8          # (int) points of one detection that make a voxel occupied (location: points)
+  # Places: the existence is also measured where the target's centre stood, free of the voxel grid. A short move
+  # (less than a voxel, or along the camera's line of sight, where the depth points are the object's front alone)
+  # can leave it in the same voxels before and after, and no voxel has its grasp or release.
+  places: "on"                 # (str) on | off | auto (on where the instruction has several steps)
+  place_radius_m: 0.075        # (float) a place holds the detections whose centre lies within this of its median (half a voxel)
+  place_max_extent_m: 0.3      # (float) detections wider than this (m) have no place: a door's centre moves as it swings
   # Eq. 1's T_i: closest, the one closest approach of the whole recording (the paper); every, each visit's closest approach
   # (each run of samples within max_hand_distance_m: in several steps the hand comes back to a place); auto: every when the
   # instruction has several steps (with one, every visit measured on seed 0 lost 2 grasps of 192, so the paper's rule stays)

@@ -73,12 +73,17 @@ def timing_figure(rec: Recording, cfg: Config, sel: dict[str, Any], det: dict[st
         hidden = hidden_ends(loc, skeleton.stamps_ns, {"left": skeleton.joint(cfg.recording.handtip_left),
                                                        "right": skeleton.joint(cfg.recording.handtip_right)}, cfg.detect)
         shown, weights = counted_frames(frames, sel["stamp_ns"][target], cfg.detect, hidden)  # as detect measures it
-        seen = np.isin(shown, sel["stamp_ns"][sel["occ_det"][hit]])
+        if event.get("existence_in") == "place":  # measured at a place (events.places): the detections centred near it
+            at = np.flatnonzero(target)
+            near = np.linalg.norm(sel["xyz"][at] - rec.env_position(event["position"]), axis=1) <= cfg.detect.place_radius_m
+            seen = np.isin(shown, sel["stamp_ns"][at[near]])
+        else:
+            seen = np.isin(shown, sel["stamp_ns"][sel["occ_det"][hit]])
         axes[1, col].plot(rec.t(shown), smooth_existence(seen.astype(float), shown, window, weights), lw=1)
         axes[1, col].axhline(cfg.detect.existence_threshold, color="grey", lw=0.8)
         for ax in axes[:, col]:
             ax.axvline(event["t"], color="red", ls="--")
-        axes[0, col].set_title(f"{key}: {event['hand']} hand, voxel {event['voxel']}, t = {event['t']:.2f} s")
+        axes[0, col].set_title(f"{key}: {event['hand']} hand, {event.get('existence_in', 'voxel')} {event['voxel']}, t = {event['t']:.2f} s")
     axes[0, 0].set_ylabel("hand-target distance (m)")
     axes[1, 0].set_ylabel("existence probability")
     for ax in axes[1]:

@@ -102,6 +102,26 @@ def test_a_target_hidden_where_no_hand_is_near_is_still_there(cfg: Config) -> No
     assert choose(candidates(hidden, frames, hand_t, carried, cfg.detect, cfg.select.shape), cfg.detect).release is None
 
 
+def test_a_cup_moved_within_its_voxel_is_grasped_and_released_at_its_places(cfg: Config) -> None:
+    """The cup is lifted and set down 9 cm nearer the camera, within the one voxel it stood in: that voxel's existence never
+    changes (the cup is in it before and after, and seen nowhere while carried), so no voxel has the grasp or the
+    release. Its places, where its centre stood, do."""
+    loc, frames, hand_t, hands = _scene(b=(0.91, 0.0, 0.8), lift=((4.0, (0.95, 0.0, 1.0)), (5.0, (0.95, 0.0, 1.0))),
+                                        back=((7.0, (0.95, 0.0, 1.0)),))
+    assert len(np.unique(loc.obs_voxel, axis=0)) == 1
+    assert cfg.detect.places in ("on", "auto")
+    on = dataclasses.replace(cfg.detect, places="on")
+    result = choose(candidates(loc, frames, hand_t, hands, on, cfg.select.shape), on)
+    assert result.grasp is not None and result.release is not None
+    assert result.grasp.where == "place" and result.release.where == "place"
+    # Within 0.15 s: the hand's piecewise-linear path here is no reach a minimum-jerk fit models (the timing's own tests).
+    assert result.grasp.event_ns / S == pytest.approx(3.0, abs=0.15)
+    assert result.release.event_ns / S == pytest.approx(6.0, abs=0.15)
+    off = dataclasses.replace(cfg.detect, places="off")
+    result = choose(candidates(loc, frames, hand_t, hands, off, cfg.select.shape), off)
+    assert result.grasp is None and result.release is None
+
+
 def test_a_grasp_whose_hand_never_left_the_distance_limit_before_a_closer_pass_is_still_a_candidate(cfg: Config) -> None:
     """In a sequence the cup is set down 16 cm from where it stood, so the hand stays within Eq. 1's 0.2 m of its
     old place from the grasp to the release, and on its way back passes closer to it than at the grasp: the one

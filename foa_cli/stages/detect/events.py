@@ -32,6 +32,7 @@ Beyond the paper:
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Optional
 
@@ -68,6 +69,7 @@ class Candidate:
     shape: str = "points"  # what placed the centre: cylinder or sphere, or points (not round: position stands for it)
     hold_distance_m: float = float("nan")  # the hand tip's distance to Obj_i where it held still (a passing hand holds farther off)
     change: float = 1.0  # the existence probability's change across the dwell (or visit), within one window of it (see credibility)
+    where: str = "voxel"  # what the target's existence was measured in: a voxel, or a place (see places)
 
     @property
     def evidence(self) -> float:
@@ -216,12 +218,15 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
     frame_stamps, weights = counted_frames(frame_stamps, loc.det_stamp_ns, cfg, hidden_ends(loc, hand_stamps, hands, cfg))
     frame_index = {int(s): i for i, s in enumerate(frame_stamps)}
     voxels, inverse = np.unique(loc.obs_voxel, axis=0, return_inverse=True)
+    where: list[tuple[tuple[int, ...], NDArray[np.int64], Array, str]] = []
     for v, voxel in enumerate(voxels):
         rows = np.flatnonzero(inverse.ravel() == v)
-        dets = np.unique(loc.obs_det[rows])
+        where.append((tuple(int(x) for x in voxel), np.unique(loc.obs_det[rows]), np.median(loc.obs_centroid[rows], axis=0), "voxel"))
+    if cfg.places == "on" or (cfg.places == "auto" and steps > 1):
+        where += [(_place_key(obj, cfg), dets, obj, "place") for dets, obj in places(loc, cfg)]
+    for key, dets, obj, kind_of in where:
         if len(dets) < cfg.min_detections:
             continue
-        obj = np.median(loc.obs_centroid[rows], axis=0)
         exists = np.zeros(len(frame_stamps))
         for d in dets:
             idx = frame_index.get(int(loc.det_stamp_ns[d]))
@@ -230,8 +235,53 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
         prob = smooth_existence(exists, frame_stamps, window, weights)
         limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
         for hand in HANDS:
-            out += _candidates(tuple(int(x) for x in voxel), hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob,
-                               weights, limit, cfg, shape, span_ns, level, steps)
+            out += [dataclasses.replace(c, where=kind_of) if kind_of != "voxel" else c
+                    for c in _candidates(key, hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob,
+                                         weights, limit, cfg, shape, span_ns, level, steps)]
+    return out
+
+
+def _place_key(obj: Array, cfg: DetectConfig) -> tuple[int, ...]:
+    return tuple(int(x) for x in np.floor(obj / max(2 * cfg.place_radius_m, 1e-9)))
+
+
+def places(loc: Locations, cfg: DetectConfig) -> list[tuple[NDArray[np.int64], Array]]:
+    """Where the target stood, free of the voxel grid: its detections' centres gathered into places
+    (``place_radius_m``), each with the detections whose centre lies within that radius of its median.
+
+    An object moved less than a voxel's width, or along the camera's line of sight (its depth points are its
+    front alone), may occupy the same voxels before and after: no voxel's existence changes, and the move has no
+    grasp or release. Its centre moves by the whole move. Small objects only (``place_max_extent_m``): a door's
+    centre moves as it swings."""
+    if len(loc.obs_det) == 0 or cfg.place_radius_m <= 0:
+        return []
+    n = len(loc.det_stamp_ns)
+    order = np.argsort(loc.obs_det, kind="stable")
+    dets_sorted = loc.obs_det[order]
+    bounds = np.searchsorted(dets_sorted, np.arange(n + 1))
+    centre = np.full((n, 3), np.nan)
+    for d in range(n):
+        rows = order[bounds[d]:bounds[d + 1]]
+        if len(rows) and loc.det_extent[d] <= cfg.place_max_extent_m:
+            centre[d] = np.median(loc.obs_centroid[rows], axis=0)
+    ok = np.flatnonzero(np.all(np.isfinite(centre), axis=1))
+    seeds: list[Array] = []
+    members: list[list[int]] = []
+    for d in ok[np.argsort(loc.det_stamp_ns[ok], kind="stable")]:
+        if seeds:
+            dist = np.linalg.norm(np.array(seeds) - centre[d], axis=1)
+            k = int(np.argmin(dist))
+            if dist[k] <= cfg.place_radius_m:
+                members[k].append(int(d))
+                seeds[k] = np.median(centre[members[k]], axis=0)
+                continue
+        seeds.append(centre[d].copy())
+        members.append([int(d)])
+    out = []
+    for seed in seeds:
+        dets = ok[np.linalg.norm(centre[ok] - seed, axis=1) <= cfg.place_radius_m]
+        if len(dets) >= cfg.min_detections:
+            out.append((dets.astype(np.int64), np.median(centre[dets], axis=0)))
     return out
 
 

@@ -46,17 +46,18 @@ class Event:
     rule: str  # how the moment was timed (detect.contact)
     window: tuple[float, float]  # s: the span the moment lies in
     located_by: str = "points"  # cylinder | sphere (the fitted shape's centre) | points (the seen points' median)
+    existence_in: str = "voxel"  # voxel | place: what the existence probability was measured in (events.places)
 
     def to_doc(self) -> dict[str, Any]:
         return {"stamp_ns": self.stamp_ns, "t": self.t, "hand": self.hand, "voxel": list(self.voxel),
                 "position": list(self.position), "closest_ns": self.closest_ns, "contact": list(self.contact),
-                "rule": self.rule, "window": list(self.window), "located_by": self.located_by}
+                "rule": self.rule, "window": list(self.window), "located_by": self.located_by, "existence_in": self.existence_in}
 
     @classmethod
     def from_doc(cls, d: dict[str, Any]) -> Event:
         return cls(int(d["stamp_ns"]), float(d["t"]), str(d["hand"]), _ijk(d["voxel"]), _xyz(d["position"]), int(d["closest_ns"]),
                    (int(d["contact"][0]), int(d["contact"][1])), str(d["rule"]), (float(d["window"][0]), float(d["window"][1])),
-                   str(d.get("located_by", "points")))
+                   str(d.get("located_by", "points")), str(d.get("existence_in", "voxel")))
 
     @classmethod
     def of(cls, rec: Recording, c: Candidate) -> Event:
@@ -64,7 +65,7 @@ class Event:
         where = c.centre if c.centre is not None else c.position
         return cls(stamp, pipeline.stamp_t(rec, stamp), c.hand, c.voxel, rec.reported(where),
                    c.stamp_ns, (c.contact_start_ns, c.contact_end_ns), c.rule,
-                   (pipeline.stamp_t(rec, c.window_ns[0]), pipeline.stamp_t(rec, c.window_ns[1])), c.shape)
+                   (pipeline.stamp_t(rec, c.window_ns[0]), pipeline.stamp_t(rec, c.window_ns[1])), c.shape, c.where)
 
 
 @dataclass(frozen=True)

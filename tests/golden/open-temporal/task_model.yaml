@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: bb8b4257e9a1458f
+inputs_sha256: 5c2d00d95b97097a
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

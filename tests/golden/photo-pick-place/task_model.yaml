@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: ad77f43a21ac2fc7
+inputs_sha256: 810b65ad7afe33b4
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -14,16 +14,16 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000002158496956
-    t: 2.158497
+    stamp_ns: 1760000002159203702
+    t: 2.159204
     location:
-    - 7
+    - 6
     - -1
     - 5
     position:
-    - 1.0385
-    - -0.0978
-    - 0.8001
+    - 1.0384
+    - -0.0977
+    - 0.8002
   release:
     stamp_ns: 1760000004917540096
     t: 4.91754
