@@ -25,6 +25,11 @@ Beyond the paper:
   grasp's ends (one dwell is never both); of such pairs, the best-evidenced
   wins. Without a pair, the best grasp and the best release stand alone (and
   foa run refuses the task).
+- Places (``places``): the existence is also measured where the target's
+  centre stood, free of the grid, since a short move can leave an object in
+  the voxels it occupied. A target that vanishes (or appears) with no hand
+  near it was hidden, not carried (``hidden_ends``): the frames after (before)
+  say nothing.
 - Several steps (an instruction of several manipulations): each step's
   candidates over its own object's detections, the pairs assigned jointly,
   in time order (:func:`choose_sequence`).
@@ -242,6 +247,8 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
 
 
 def _place_key(obj: Array, cfg: DetectConfig) -> tuple[int, ...]:
+    """A place's cell, as its candidates' ``voxel``: its centre's, in cells of twice the place's radius (at the
+    defaults, the voxel that holds it)."""
     return tuple(int(x) for x in np.floor(obj / max(2 * cfg.place_radius_m, 1e-9)))
 
 
