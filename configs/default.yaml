@@ -213,7 +213,7 @@ detect:
   # Places: the existence is also measured where the target's centre stood, free of the voxel grid. A short move
   # (less than a voxel, or along the camera's line of sight, where the depth points are the object's front alone)
   # can leave it in the same voxels before and after, and no voxel has its grasp or release.
-  places: "on"                 # (str) on | off | auto (on where the instruction has several steps)
+  places: true                 # (bool) measure it at places too; false: voxels alone
   place_radius_m: 0.075        # (float) a place holds the detections whose centre lies within this of its median (half a voxel)
   place_max_extent_m: 0.3      # (float) detections wider than this (m) have no place: a door's centre moves as it swings
   # Eq. 1's T_i: closest, the one closest approach of the whole recording (the paper); every, each visit's closest approach

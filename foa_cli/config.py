@@ -170,7 +170,7 @@ class DetectConfig:
     hidden_hand_s: float
     min_detections: int
     location: str
-    places: str
+    places: bool
     place_radius_m: float
     place_max_extent_m: float
     visits: str
@@ -343,7 +343,6 @@ def _check_ranges(cfg: Config) -> None:
                "select.measure.points_for": (cfg.select.measure.points_for, ("target", "all")),
                "select.measure.plane_cells": (cfg.select.measure.plane_cells, ("sides", "points")),
                "detect.location": (cfg.detect.location, ("points", "centroid")),
-               "detect.places": (cfg.detect.places, ("on", "off", "auto")),
                "detect.visits": (cfg.detect.visits, ("auto", "every", "closest")),
                "detect.change_across": (cfg.detect.change_across, ("visit", "dwell")),
                "detect.existence_frames": (cfg.detect.existence_frames, ("detected", "all")),

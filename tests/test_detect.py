@@ -109,15 +109,15 @@ def test_a_cup_moved_within_its_voxel_is_grasped_and_released_at_its_places(cfg:
     loc, frames, hand_t, hands = _scene(b=(0.91, 0.0, 0.8), lift=((4.0, (0.95, 0.0, 1.0)), (5.0, (0.95, 0.0, 1.0))),
                                         back=((7.0, (0.95, 0.0, 1.0)),))
     assert len(np.unique(loc.obs_voxel, axis=0)) == 1
-    assert cfg.detect.places in ("on", "auto")
-    on = dataclasses.replace(cfg.detect, places="on")
+    assert cfg.detect.places
+    on = dataclasses.replace(cfg.detect, places=True)
     result = choose(candidates(loc, frames, hand_t, hands, on, cfg.select.shape), on)
     assert result.grasp is not None and result.release is not None
     assert result.grasp.where == "place" and result.release.where == "place"
     # Within 0.15 s: the hand's piecewise-linear path here is no reach a minimum-jerk fit models (the timing's own tests).
     assert result.grasp.event_ns / S == pytest.approx(3.0, abs=0.15)
     assert result.release.event_ns / S == pytest.approx(6.0, abs=0.15)
-    off = dataclasses.replace(cfg.detect, places="off")
+    off = dataclasses.replace(cfg.detect, places=False)
     result = choose(candidates(loc, frames, hand_t, hands, off, cfg.select.shape), off)
     assert result.grasp is None and result.release is None
 

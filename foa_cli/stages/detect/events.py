@@ -227,7 +227,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
     for v, voxel in enumerate(voxels):
         rows = np.flatnonzero(inverse.ravel() == v)
         where.append((tuple(int(x) for x in voxel), np.unique(loc.obs_det[rows]), np.median(loc.obs_centroid[rows], axis=0), "voxel"))
-    if cfg.places == "on" or (cfg.places == "auto" and steps > 1):
+    if cfg.places:
         where += [(_place_key(obj, cfg), dets, obj, "place") for dets, obj in places(loc, cfg)]
     for key, dets, obj, kind_of in where:
         if len(dets) < cfg.min_detections:

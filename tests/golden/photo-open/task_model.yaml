@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 273f8724cfa1d550
+inputs_sha256: 6d51ad3ee27bd2ce
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

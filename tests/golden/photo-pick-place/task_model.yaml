@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 810b65ad7afe33b4
+inputs_sha256: 8cc9b032f8c93c4f
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world

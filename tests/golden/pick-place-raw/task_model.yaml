@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: c0c642f983854b74
+inputs_sha256: 51ed37ba14e68ca6
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
