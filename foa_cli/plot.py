@@ -16,7 +16,7 @@ from foa_cli import artifacts  # noqa: E402
 from foa_cli.config import Config  # noqa: E402
 from foa_cli.geometry import apply, invert  # noqa: E402
 from foa_cli.recording.reader import Recording  # noqa: E402
-from foa_cli.stages.detect.events import counted_frames, existence_window, hidden_ends, smooth_existence  # noqa: E402
+from foa_cli.stages.detect.events import counted_frames, existence_window, hidden_ends, places, smooth_existence  # noqa: E402
 from foa_cli.stages.detect.locations import locations  # noqa: E402
 
 
@@ -73,10 +73,11 @@ def timing_figure(rec: Recording, cfg: Config, sel: dict[str, Any], det: dict[st
         hidden = hidden_ends(loc, skeleton.stamps_ns, {"left": skeleton.joint(cfg.recording.handtip_left),
                                                        "right": skeleton.joint(cfg.recording.handtip_right)}, cfg.detect)
         shown, weights = counted_frames(frames, sel["stamp_ns"][target], cfg.detect, hidden)  # as detect measures it
-        if event.get("existence_in") == "place":  # measured at a place (events.places): the detections centred near it
-            at = np.flatnonzero(target)
-            near = np.linalg.norm(sel["xyz"][at] - rec.env_position(event["position"]), axis=1) <= cfg.detect.place_radius_m
-            seen = np.isin(shown, sel["stamp_ns"][at[near]])
+        placed = places(loc, cfg.detect) if event.get("existence_in") == "place" else []
+        if placed:  # measured at a place: detect's own, the one nearest the event
+            where = rec.env_position(event["position"])
+            dets, _ = min(placed, key=lambda p: float(np.linalg.norm(p[1] - where)))
+            seen = np.isin(shown, loc.det_stamp_ns[dets])
         else:
             seen = np.isin(shown, sel["stamp_ns"][sel["occ_det"][hit]])
         axes[1, col].plot(rec.t(shown), smooth_existence(seen.astype(float), shown, window, weights), lw=1)

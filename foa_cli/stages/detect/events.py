@@ -240,7 +240,7 @@ def candidates(loc: Locations, frame_stamps: NDArray[np.int64], hand_stamps: NDA
         prob = smooth_existence(exists, frame_stamps, window, weights)
         limit = cfg.max_hand_distance_m + (float(np.nanmedian(loc.det_extent[dets])) if cfg.location == "centroid" else 0.0)
         for hand in HANDS:
-            out += [dataclasses.replace(c, where=kind_of) if kind_of != "voxel" else c
+            out += [dataclasses.replace(c, where=kind_of)
                     for c in _candidates(key, hand, obj, dets, loc, hand_stamps, hands[hand], frame_stamps, prob,
                                          weights, limit, cfg, shape, span_ns, level, steps)]
     return out
