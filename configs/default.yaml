@@ -217,9 +217,10 @@ detect:
   place_radius_m: 0.075        # (float) a place holds the detections whose centre lies within this of its median (half a voxel)
   place_max_extent_m: 0.3      # (float) detections wider than this (m) have no place: a door's centre moves as it swings
   # Eq. 1's T_i: closest, the one closest approach of the whole recording (the paper); every, each visit's closest approach
-  # (each run of samples within max_hand_distance_m: in several steps the hand comes back to a place); auto: every when the
-  # instruction has several steps (with one, every visit measured on seed 0 lost 2 grasps of 192, so the paper's rule stays)
-  visits: auto                 # (str) auto | every | closest
+  # (each run of samples within max_hand_distance_m: in several steps the hand comes back to a place, and in one a hand
+  # that moves a distractor beside the target passes nearer the target than when it takes it); auto: every when the
+  # instruction has several steps, closest with one
+  visits: every                # (str) every | closest | auto
   # The existence's change at a candidate (its credibility's last factor), over one smoothing window each side:
   # dwell: either side of the hand's hold; visit: on the side where the object is away (after a grasp, before a
   # release) from where the hand left (or came into) Eq. 1's distance of the place: an object lifted slowly stays in

@@ -127,13 +127,31 @@ def test_a_grasp_whose_hand_never_left_the_distance_limit_before_a_closer_pass_i
     old place from the grasp to the release, and on its way back passes closer to it than at the grasp: the one
     run of samples holds two closest approaches, and the grasp's must be looked at too."""
     loc, frames, hand_t, hands = _scene(b=(1.0, 0.16, 0.8), back=((6.6, (1.02, 0.0, 0.8)),))
-    assert cfg.detect.visits == "auto" and cfg.detect.visit_rise_m > 0
+    assert cfg.detect.visits == "every" and cfg.detect.visit_rise_m > 0
     grasps = [c for c in candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape, steps=2) if c.kind == "grasp"]
     assert any(abs(c.contact_start_ns / S - 3.0) <= 0.1 for c in grasps)
     # The run's one closest approach (the pass after the release) misses it.
     one = dataclasses.replace(cfg.detect, visit_rise_m=0.0)
     grasps = [c for c in candidates(loc, frames, hand_t, hands, one, cfg.select.shape, steps=2) if c.kind == "grasp"]
     assert not any(abs(c.contact_start_ns / S - 3.0) <= 0.1 for c in grasps)
+
+
+def test_a_hand_that_moves_a_distractor_beside_the_target_before_taking_it_does_not_hide_the_grasp(cfg: Config) -> None:
+    """One step: at 1.0-1.5 s the hand moves a distractor standing 2 cm from the cup, passing nearer the cup's
+    centre than when it takes it at 3.0 s. The paper's one closest approach (visits: closest) is then the pass, where
+    the cup stays, and the grasp has no candidate; every visit's closest approach (the default) has it."""
+    loc, frames, hand_t, hands = _scene()
+    a, rest = np.array([1.0, 0.0, 0.8]), np.array([1.4, 0.2, 0.9])
+    beside = a + [0.0, 0.02, 0.0]
+    hands["right"] = _hand_path(hand_t, [(0, rest), (0.5, rest), (1.0, beside), (1.5, beside + [0.0, 0.15, 0.0]),
+                                         (2.0, rest), (2.0, rest), (3.0, a + [0.04, 0, 0]), (3.4, a + [0.04, 0, 0]),
+                                         (5.6, np.array([1.04, 0.5, 0.8])), (6.0, np.array([1.04, 0.5, 0.8])), (7.0, rest), (10, rest)])
+    assert cfg.detect.visits == "every"
+    result = choose(candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect)
+    assert result.grasp is not None and result.grasp.event_ns / S == pytest.approx(3.0, abs=0.15)
+    closest = dataclasses.replace(cfg.detect, visits="closest")
+    grasps = [c for c in candidates(loc, frames, hand_t, hands, closest, cfg.select.shape) if c.kind == "grasp"]
+    assert not any(abs(c.contact_start_ns / S - 3.0) <= 0.15 for c in grasps)
 
 
 def test_the_change_at_a_grasp_is_measured_once_the_hand_has_left_the_place(cfg: Config) -> None:

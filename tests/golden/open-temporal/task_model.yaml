@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 89102b94166d9887
+inputs_sha256: a155b61c43a32343
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 8cc9b032f8c93c4f
+inputs_sha256: 25868f8df66a8efa
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -14,8 +14,8 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000002159203702
-    t: 2.159204
+    stamp_ns: 1760000002159590072
+    t: 2.15959
     location:
     - 6
     - -1
@@ -25,8 +25,8 @@ tasks:
     - -0.0977
     - 0.8002
   release:
-    stamp_ns: 1760000004917540096
-    t: 4.91754
+    stamp_ns: 1760000004917542983
+    t: 4.917543
     location:
     - 5
     - 2
