@@ -74,15 +74,6 @@ def inner_boxes(box: Box, boxes: list[Box], share: float) -> Array:
     return np.array(out, dtype=np.float64).reshape(-1, 4)
 
 
-def overlapping_boxes(box: Box, boxes: list[Box]) -> Array:
-    """The boxes of other detections (not the demonstrator's) that overlap ``box`` (K x 4: cx, cy, w, h), whatever
-    their class and size: any of them may stand in front of it (select.measure.in_front judges by depth)."""
-    out = [(b.cx, b.cy, b.w, b.h) for b in boxes
-           if b is not box and b.class_id != _BODY
-           and abs(b.cx - box.cx) < (b.w + box.w) / 2 and abs(b.cy - box.cy) < (b.h + box.h) / 2]
-    return np.array(out, dtype=np.float64).reshape(-1, 4)
-
-
 def near_box(hands_px: NDArray[np.float64], boxes: list[Box], size: tuple[int, int], cfg: LookConfig,
              classes: Optional[frozenset[str]] = None) -> Optional[bool]:
     """Whether a hand tip's pixel lies in one of ``boxes`` (of ``classes``, when given: the ones the target may be),
@@ -183,7 +174,7 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
                 body = np.concatenate([body_points(p) for p in poses])
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
                         float(cam.k[0, 0]), cfg.select.measure, body, inner_boxes(box, kept, cfg.select.measure.inner_share),
-                        up, overlapping_boxes(box, kept) if frame.depth_m is not None else None) \
+                        up) \
                 if points_too else UNMEASURED
             if rec.image_plane and cfg.select.measure.plane_cells == "sides":
                 m = silhouette_sides(m, cfg.detect.min_voxel_points)

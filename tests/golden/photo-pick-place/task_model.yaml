@@ -14,8 +14,8 @@ tasks:
     attributes: {}
   hand: left
   grasp:
-    stamp_ns: 1760000002159590072
-    t: 2.15959
+    stamp_ns: 1760000002159203702
+    t: 2.159204
     location:
     - 6
     - -1
@@ -25,8 +25,8 @@ tasks:
     - -0.0977
     - 0.8002
   release:
-    stamp_ns: 1760000004917542983
-    t: 4.917543
+    stamp_ns: 1760000004917540096
+    t: 4.91754
     location:
     - 5
     - 2
