@@ -144,7 +144,7 @@ def test_a_hand_that_moves_a_distractor_beside_the_target_before_taking_it_does_
     a, rest = np.array([1.0, 0.0, 0.8]), np.array([1.4, 0.2, 0.9])
     beside = a + [0.0, 0.02, 0.0]
     hands["right"] = _hand_path(hand_t, [(0, rest), (0.5, rest), (1.0, beside), (1.5, beside + [0.0, 0.15, 0.0]),
-                                         (2.0, rest), (2.0, rest), (3.0, a + [0.04, 0, 0]), (3.4, a + [0.04, 0, 0]),
+                                         (2.0, rest), (3.0, a + [0.04, 0, 0]), (3.4, a + [0.04, 0, 0]),
                                          (5.6, np.array([1.04, 0.5, 0.8])), (6.0, np.array([1.04, 0.5, 0.8])), (7.0, rest), (10, rest)])
     assert cfg.detect.visits == "every"
     result = choose(candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect)
