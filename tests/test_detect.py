@@ -310,6 +310,25 @@ def test_the_grasp_is_found_at_contact_not_where_the_deceleration_ends(cfg: Conf
     assert late is not None and late.event_ns / S - touch >= 0.18
 
 
+def test_a_tip_that_jitters_out_of_the_surface_in_its_hold_was_in_contact_from_its_crossing(cfg: Config) -> None:
+    """A tracker's jitter takes a tip that rests a centimetre or two inside the surface out of it and back for a
+    few samples. The stay inside goes on across that (up to dwell_gap_s): the grasp is where the tip first crossed
+    the surface, not where it came back in after the excursion (found there, it was cut to the approach's end,
+    0.25 s late)."""
+    loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.02)
+    right = hands["right"].copy()
+    out = (hand_t / S > rest + 0.05) & (hand_t / S <= rest + 0.15)  # 3 samples at 30 Hz, 1.5 cm outside the cup
+    right[out, 0] += 0.035
+    hands = {**hands, "right": right}
+    grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect).grasp
+    assert grasp is not None and grasp.rule == "surface"
+    assert abs(grasp.event_ns / S - touch) <= 0.08
+    # Where the excursion is longer than dwell_gap_s, the tip left the surface: the crossing is the one after it.
+    longer = dataclasses.replace(cfg.detect, dwell_gap_s=0.05)
+    late = choose(candidates(loc, frames, hand_t, hands, longer, cfg.select.shape), longer).grasp
+    assert late is not None and late.event_ns / S - touch >= 0.15
+
+
 def test_a_hand_that_stops_on_the_surface_is_in_contact_when_it_stops(cfg: Config) -> None:
     loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.0)
     grasp = choose(candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect).grasp

@@ -271,8 +271,19 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
         return approach, shape
     step = -1 if grasp else 1
     k = still if s[still] <= 0 else int(np.flatnonzero(hold)[np.nanargmin(s[hold])])
-    while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= 0:
-        k += step
+    # Back (on, for the release) through the tip's stay inside, across excursions out of it of at most dwell_gap_s: a
+    # tracker's jitter takes a tip that rests just inside the surface out and back in, and that is no crossing.
+    gap = int(round(cfg.dwell_gap_s / float(np.median(np.diff(secs))))) if len(secs) > 1 else 0
+    while True:
+        while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= 0:
+            k += step
+        ahead = k + step * np.arange(1, gap + 2)
+        ahead = ahead[(ahead >= 0) & (ahead < len(s))]
+        known = np.cumprod(np.isfinite(s[ahead])).astype(bool)  # up to the first unknown tip
+        back = ahead[known & (np.where(known, s[ahead], np.inf) <= 0)]
+        if not len(back):
+            break
+        k = int(back[0])
     j = k + step
     if not (0 <= j < len(s)) or not np.isfinite(s[j]):
         return approach, shape
