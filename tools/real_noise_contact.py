@@ -80,6 +80,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     noise = residuals(args.folder)
+    if not noise:
+        raise SystemExit(f"{args.folder}: no Kinect v2 skeleton CSVs here; pass the folder that holds "
+                         "shared/fixtures/real/kinect-v2-skeleton's files")
     cfg = load_config()
     print("| overshoot | rule | n | found | grasp med abs (s) | <=0.1 s | <=0.2 s |\n|---|---|---|---|---|---|---|")
     for overshoot in (0.0, 0.01, 0.02, 0.03, 0.04):
