@@ -244,7 +244,8 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
     """When the tip met a round target's surface before the hold at ``still`` (grasp), or left it after (release).
 
     A tip that rests inside the surface (the fingers closed on past first
-    touch) met it where it crossed it; one that rests on or outside it
+    touch) met it where it crossed it (its stay inside lasting across
+    excursions out of at most ``dwell_gap_s``); one that rests on or outside it
     (the tracker's hand tip sits off the fingertip) touched it as the hand
     stopped: ``approach``, the approach's end (or the departure's start).
     The crossing is kept on the side of it where contact lies, within
@@ -273,7 +274,8 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
     k = still if s[still] <= 0 else int(np.flatnonzero(hold)[np.nanargmin(s[hold])])
     # Back (on, for the release) through the tip's stay inside, across excursions out of it of at most dwell_gap_s: a
     # tracker's jitter takes a tip that rests just inside the surface out and back in, and that is no crossing.
-    gap = int(round(cfg.dwell_gap_s / float(np.median(np.diff(secs))))) if len(secs) > 1 else 0
+    dt = float(np.median(np.diff(secs))) if len(secs) > 1 else 0.0
+    gap = int(round(cfg.dwell_gap_s / dt)) if dt > 0 else 0  # in samples
     while True:
         while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= 0:
             k += step
