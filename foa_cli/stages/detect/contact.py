@@ -282,7 +282,7 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
         ahead = k + step * np.arange(1, gap + 2)
         ahead = ahead[(ahead >= 0) & (ahead < len(s))]
         known = np.cumprod(np.isfinite(s[ahead])).astype(bool)  # up to the first unknown tip
-        back = ahead[known & (np.where(known, s[ahead], np.inf) <= 0)]
+        back = ahead[known & (s[ahead] <= 0)]
         if not len(back):
             break
         k = int(back[0])
