@@ -133,6 +133,15 @@ select:
     # another detection (another class, scoring at least min_score) lying inside this box are left out of its colour
     # and 3D, when that one's area is at most this share of this one's; 0: none left out.
     inner_share: 0.5             # (float)
+    # Another object in front of a box places its depth band wrong: a bottle set before a bowl covers the bowl's
+    # middle, and the band (seeded there) was the bottle's, its points and colour too. Another detection overlapping
+    # this box, of another class and at most this many times its area, whose pixels inside it are nearer by more
+    # than depth_band_m than this box's other pixels, is in front: the band is placed by the pixels it leaves.
+    # Larger boxes are left alone (a table's runs under a cup toward the camera, nearer where it covers it). 0: none.
+    occluder_area: 4.0           # (float)
+    # ... and overlapping it by less than this (intersection over union): a box that much the same is the same
+    # object under another class (COCO's SSD boxes an orange as a sports ball too), nearer than what is beside it.
+    occluder_max_iou: 0.5        # (float)
     # In the image plane (no depth) the cells a detection occupies: sides, its silhouette's leftmost and rightmost
     # cells in each row of cells (an opened door's pixels still cover where the door was, the body is there, not behind
     # it; the silhouette's free side moves away from the handle); points, every cell its pixels cover.

@@ -121,6 +121,8 @@ class MeasureConfig:
     color_white_value: float
     points_for: str
     inner_share: float
+    occluder_area: float
+    occluder_max_iou: float
     plane_cells: str
     look: LookConfig
     ssd: SsdConfig

@@ -142,6 +142,46 @@ def test_another_object_inside_a_box_is_left_out_of_its_points() -> None:
     assert without.xyz[0] < with_cup.xyz[0]  # the cup, right of the centre, no longer pulls the position toward it
 
 
+def test_a_larger_object_set_in_front_of_a_box_is_left_out_of_its_colour_and_points() -> None:
+    """A green bottle set down before a black bowl hides the bowl's middle: its box is larger than the bowl's, so
+    it is no inner box, but it stands 0.2 m nearer, and its pixels are not the bowl's colour or 3D. A box that
+    overlaps at the bowl's own depth (another detection of the bowl, or a box behind it) is left in."""
+    from foa_cli.recording.types import Box
+    from foa_cli.stages.select.detections import inner_boxes, overlapping_boxes
+    from foa_cli.stages.select.measure import measure
+
+    cfg = load_config().select.measure
+    h, w, f = 120, 160, 200.0
+    u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+    rays = np.stack([(u - w / 2) / f, (v - h / 2) / f], axis=-1)
+    depth = np.full((h, w), 3.0, np.float32)  # the wall
+    colour = np.full((h, w, 3), 200, np.uint8)
+    depth[50:70, 60:90] = 1.2  # the bowl
+    colour[50:70, 60:90] = (20, 20, 20)
+    depth[40:80, 66:84] = 1.0  # the bottle before it, taller than it and more than half as wide
+    colour[40:80, 66:84] = (40, 180, 40)
+    bowl, bottle = Box("bowl", 0.8, 75, 60, 30, 20), Box("bottle", 0.8, 75, 60, 18, 40)
+    assert inner_boxes(bowl, [bowl, bottle], cfg.inner_share).shape == (0, 4)
+    others = [bowl, bottle, Box("person", 0.9, 75, 60, 100, 100), Box("bowl", 0.2, 75, 62, 36, 26),
+              Box("dining table", 0.5, 80, 90, 160, 60), Box("cup", 0.2, 76, 61, 28, 20)]
+    front = overlapping_boxes(bowl, others, cfg.occluder_area, cfg.occluder_max_iou)
+    # Neither the demonstrator's box, nor a looser second box of the bowl, nor a table's that runs under it, nor
+    # the detector's box of the bowl itself under another class (nearly the same box) is one.
+    assert front.tolist() == [[75.0, 60.0, 18.0, 40.0]]
+    assert overlapping_boxes(bowl, others, 0.0, cfg.occluder_max_iou).shape == (0, 4)
+    assert len(overlapping_boxes(bowl, others, cfg.occluder_area, 1.01)) == 2  # the cup's box, were it let in
+    box = np.array([75.0, 60.0, 30.0, 20.0])
+    before = measure(colour, depth, rays, box, np.eye(4), f, cfg)
+    after = measure(colour, depth, rays, box, np.eye(4), f, cfg, overlaps=front)
+    assert before.color == "green" and before.xyz[2] < 1.1  # the bottle's colour and depth were the bowl's
+    assert after.color == "black" and abs(after.xyz[2] - 1.2) < 0.05
+    behind = np.array([[75.0, 60.0, 18.0, 40.0]])
+    depth[40:80, 66:84] = 1.2  # the same box, at the bowl's depth: the bowl's own pixels, kept
+    colour[40:80, 66:84] = (20, 20, 20)
+    kept = measure(colour, depth, rays, box, np.eye(4), f, cfg, overlaps=behind)
+    assert kept.n_points == measure(colour, depth, rays, box, np.eye(4), f, cfg).n_points
+
+
 def test_a_large_boxs_support_surface_is_not_its_object() -> None:
     """A fridge's box holding half a table top: with up known, the table's points are left out of the fridge's;
     without it, or for a box of vertical faces alone, nothing is."""

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from foa_cli import detectors
 from foa_cli.config import Config, LookConfig
-from foa_cli.detectors import Box
+from foa_cli.detectors import Box, overlap
 from foa_cli.errors import RecordingError
 from foa_cli.geometry import Array, apply, invert
 from foa_cli.recording.reader import Recording
@@ -71,6 +71,23 @@ def inner_boxes(box: Box, boxes: list[Box], share: float) -> Array:
     out = [(b.cx, b.cy, b.w, b.h) for b in boxes
            if b is not box and b.class_id != box.class_id and b.w * b.h <= share * box.w * box.h
            and abs(b.cx - box.cx) <= box.w / 2 and abs(b.cy - box.cy) <= box.h / 2]
+    return np.array(out, dtype=np.float64).reshape(-1, 4)
+
+
+def overlapping_boxes(box: Box, boxes: list[Box], area: float, max_iou: float) -> Array:
+    """The boxes of other detections that overlap ``box`` (K x 4: cx, cy, w, h) and may stand in front of it:
+    of another class (a detector's looser second box of the same object is the object), not the demonstrator's,
+    at most ``area`` times its area (a table's box that runs under a cup toward the camera is nearer where it
+    covers the cup, and hides nothing of it), and overlapping it by less than ``max_iou`` (intersection over
+    union): a box that much the same is the same object under another class (COCO's SSD boxes an orange as a
+    sports ball too), nearer than the background beside it as the object is. select.measure.in_front judges by
+    depth; ``area`` 0: none."""
+    if area <= 0:
+        return np.zeros((0, 4), dtype=np.float64)
+    out = [(b.cx, b.cy, b.w, b.h) for b in boxes
+           if b is not box and b.class_id not in (_BODY, box.class_id) and b.w * b.h <= area * box.w * box.h
+           and abs(b.cx - box.cx) < (b.w + box.w) / 2 and abs(b.cy - box.cy) < (b.h + box.h) / 2
+           and overlap(b, box) < max_iou]
     return np.array(out, dtype=np.float64).reshape(-1, 4)
 
 
@@ -174,7 +191,8 @@ def measure_recording(rec: Recording, cfg: Config, detector: str, progress: Prog
                 body = np.concatenate([body_points(p) for p in poses])
             m = measure(frame.colour, frame.depth_m, rays, np.array([box.cx, box.cy, box.w, box.h]), env_T_cam,
                         float(cam.k[0, 0]), cfg.select.measure, body, inner_boxes(box, kept, cfg.select.measure.inner_share),
-                        up) \
+                        up, overlapping_boxes(box, kept, cfg.select.measure.occluder_area,
+                                          cfg.select.measure.occluder_max_iou) if frame.depth_m is not None else None) \
                 if points_too else UNMEASURED
             if rec.image_plane and cfg.select.measure.plane_cells == "sides":
                 m = silhouette_sides(m, cfg.detect.min_voxel_points)

@@ -8,7 +8,7 @@ voxels it occupies and a sample of its surface.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Optional
+from typing import Any, Optional
 
 import cv2
 import numpy as np
@@ -92,7 +92,7 @@ def _background(hsv: NDArray[np.uint8], inner: tuple[int, int, int, int], outer:
 
 def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], rays: Array, box: Array,
             env_T_cam: Array, fx: float, cfg: MeasureConfig, body: Optional[Array] = None,
-            holes: Optional[Array] = None, up: Optional[Array] = None) -> Measurement:
+            holes: Optional[Array] = None, up: Optional[Array] = None, overlaps: Optional[Array] = None) -> Measurement:
     """Colour and 3D of one detection (paper III-B-2), robust to background and occluders.
 
     Pixels of the background's colours (taken from a ring around the box) are
@@ -102,7 +102,10 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     demonstrator's body (``body``: points along the skeleton's bones, env
     frame) are the demonstrator, not the object; the pixels of other objects' boxes inside this one (``holes``:
     K x 4, cx, cy, w, h) are those objects', unless too few pixels are left without them. In a large box, with
-    ``up`` (env frame) known, the points of a support surface are left out (:func:`off_support`).
+    ``up`` (env frame) known, the points of a support surface are left out (:func:`off_support`). The pixels of
+    other boxes overlapping this one (``overlaps``: K x 4), whatever their size, do not give the object's depth
+    where they are in front (:func:`in_front`): a bottle set before a bowl hides its middle, and the band is then
+    the bowl's, not the bottle's, so the bottle's pixels are neither its points nor its colour.
     """
     hgt, wid = colour.shape[:2]
     inner = box_bounds(box, wid, hgt)
@@ -117,8 +120,12 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
         valid = np.isfinite(d)
         if valid.sum() >= cfg.min_points:
             h, w = d.shape
-            centre = d[h // 4: h - h // 4 or h, w // 4: w - w // 4 or w]
-            seed = float(np.nanmedian(centre)) if np.isfinite(centre).any() else float(np.nanmedian(d))
+            # The object's depth is that of the pixels no nearer detection covers (a bottle set before a bowl).
+            hidden = in_front(d, valid, [_region(b, inner, wid, hgt) for b in overlaps], cfg) \
+                if overlaps is not None and len(overlaps) else np.zeros(d.shape, bool)
+            seen = np.where(hidden, np.nan, d) if (valid & ~hidden).sum() >= cfg.min_points else d
+            centre = seen[h // 4: h - h // 4 or h, w // 4: w - w // 4 or w]
+            seed = float(np.nanmedian(centre)) if np.isfinite(centre).any() else float(np.nanmedian(seen))
             size_m = max(w, h) / fx * seed
             band = max(cfg.depth_band_m, 0.5 * size_m)
             large = size_m >= cfg.large_object_m
@@ -128,8 +135,7 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     others = np.zeros(fg.shape, bool)
     if holes is not None and len(holes):
         for b in holes:
-            ix0, iy0, ix1, iy1 = box_bounds(b, wid, hgt)
-            others[max(iy0 - y0, 0):max(iy1 - y0, 0), max(ix0 - x0, 0):max(ix1 - x0, 0)] = True
+            others |= _region(b, inner, wid, hgt)
         if (~others).sum() < cfg.min_points:
             others[:] = False
         fg &= ~others
@@ -159,6 +165,29 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     voters = fg & (in_band | ~np.isfinite(depth[y0:y1, x0:x1]) if depth is not None else fg)
     color = _vote(labels[voters]) or _vote(labels.ravel())
     return _summarise(color, points, cfg.voxel_size_m)
+
+
+def _region(box: Array, inner: tuple[int, int, int, int], width: int, height: int) -> NDArray[np.bool_]:
+    """The pixels of the box ``inner`` (x0, y0, x1, y1) that the (cx, cy, w, h) ``box`` covers."""
+    x0, y0, x1, y1 = inner
+    ix0, iy0, ix1, iy1 = box_bounds(box, width, height)
+    out = np.zeros((y1 - y0, x1 - x0), bool)
+    out[max(iy0 - y0, 0):max(iy1 - y0, 0), max(ix0 - x0, 0):max(ix1 - x0, 0)] = True
+    return out
+
+
+def in_front(d: NDArray[np.floating[Any]], valid: NDArray[np.bool_], regions: list[NDArray[np.bool_]], cfg: MeasureConfig) -> NDArray[np.bool_]:
+    """The pixels of a box (its depth ``d``, m) covered by another detection that stands in front of it: of each
+    region another box covers, whether its depths' median is nearer by more than ``depth_band_m`` than that of the
+    box's pixels it does not cover (each side with at least ``min_points`` depths). A box that covers this one
+    whole (a table's, a fridge's) is never judged: nothing of this one is seen beside it."""
+    out = np.zeros(d.shape, bool)
+    for region in regions:
+        inside, beside = valid & region, valid & ~region
+        if inside.sum() >= cfg.min_points and beside.sum() >= cfg.min_points \
+                and float(np.median(d[inside])) < float(np.median(d[beside])) - cfg.depth_band_m:
+            out |= region
+    return out
 
 
 def off_support(height: Array, share: float, band: float, min_points: int) -> NDArray[np.bool_]:

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: a155b61c43a32343
+inputs_sha256: 0b64a1bb1daa5fb3
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 190824e55f62c61c
+inputs_sha256: 182d9b640dfb7915
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -13,8 +13,8 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000004601681518
-    t: 4.601682
+    stamp_ns: 1760000004601980438
+    t: 4.60198
     location:
     - 14
     - -9
@@ -24,8 +24,8 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007199167945
-    t: 7.199168
+    stamp_ns: 1760000007216965184
+    t: 7.216965
     location:
     - 9
     - -6
@@ -36,13 +36,13 @@ tasks:
     - 0.9758
   circle:
     centre:
-    - 1.5175
-    - -1.5014
-    - 0.9879
-    radius: 0.6827
+    - 1.5173
+    - -1.5016
+    - 0.988
+    radius: 0.683
     axis:
-    - -0.0144
-    - -0.0201
+    - -0.0145
+    - -0.0202
     - -0.9997
-    angle: 1.1488
+    angle: 1.1006
     rms_m: 0.0077

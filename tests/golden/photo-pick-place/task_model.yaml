@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 25868f8df66a8efa
+inputs_sha256: 82f2899851e29694
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world

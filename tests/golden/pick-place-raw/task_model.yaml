@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 933d908a4cc43254
+inputs_sha256: 91197e5a04e76f5d
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
