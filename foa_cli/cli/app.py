@@ -64,7 +64,9 @@ def main() -> None:
     die_with_parent()
     debug = "--debug" in sys.argv[1:]
     try:
-        code = app(standalone_mode=False)  # without standalone mode, click returns a typer.Exit's code
+        # Without standalone mode, click returns a typer.Exit's code; "foa" names the program in the usage line
+        # however it was started (python -m foa_cli, or pytest's run of it, too).
+        code = app(standalone_mode=False, prog_name="foa")
         if isinstance(code, int) and code:
             sys.exit(code)
     except FoaError as e:
