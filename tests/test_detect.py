@@ -435,3 +435,17 @@ def test_under_a_videos_jitter_the_hold_is_found_where_the_hand_holds_not_where_
             found[mode] += int(1.0 <= secs[k] <= 2.0)
     assert found["displacement"] == 50
     assert found["spread"] <= 45
+
+
+@pytest.mark.parametrize("hz, samples", [(15.0, 3), (30.0, 6)])
+def test_the_excursion_limit_in_samples_is_rounded_not_truncated(hz: float, samples: int) -> None:
+    """0.2 s at 15 Hz is 3 samples. A tracker's stamps are whole nanoseconds (66,666,667 ns apart), so 0.2 s over
+    their spacing is 2.99999...; truncated, the dwell bridged 2 samples (0.13 s) where the surface crossing's walk
+    bridged 3."""
+    from foa_cli.config import load_config
+    from foa_cli.stages.detect.contact import gap_samples
+
+    cfg = load_config().detect
+    stamps = np.round(np.arange(60) * 1e9 / hz).astype(np.int64)
+    assert gap_samples((stamps - stamps[0]) / 1e9, dataclasses.replace(cfg, dwell_gap_s=0.2)) == samples
+    assert gap_samples(np.zeros(5), cfg) == 0 and gap_samples(np.zeros(1), cfg) == 0  # no spacing: no excursion

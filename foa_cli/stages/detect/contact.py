@@ -29,6 +29,13 @@ def median_filter(x: Array, k: int) -> Array:
     return np.median(windows, axis=1)
 
 
+def gap_samples(secs: Array, cfg: DetectConfig) -> int:
+    """``dwell_gap_s`` in samples of the hand at its median spacing (0 where they have no spacing): rounded, so
+    that 0.2 s at 15 Hz is 3 samples, not the 2 that truncating 2.9999... gives."""
+    dt = float(np.median(np.diff(secs))) if len(secs) > 1 else 0.0
+    return int(round(cfg.dwell_gap_s / dt)) if dt > 0 else 0
+
+
 def near_run(d: Array, i: int, margin: float, gap: int = 0) -> tuple[int, int]:
     """The run of samples around ``i`` within ``margin`` of d[i], across excursions of at most ``gap`` samples."""
     near = d <= d[i] + margin
@@ -158,7 +165,7 @@ def dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectCo
     i = _stillest(secs, tips, i, near, cfg)
     lo = int(np.searchsorted(secs, secs[i] - cfg.dwell_seed_s))
     hi = int(np.searchsorted(secs, secs[i] + cfg.dwell_seed_s, side="right")) - 1
-    gap = int(cfg.dwell_gap_s / float(np.median(np.diff(secs)))) if len(secs) > 1 else 0  # in samples
+    gap = gap_samples(secs, cfg)
     for _ in range(2):  # the dwell's centre, then the dwell around it, twice
         centre = np.median(tips[lo:hi + 1], axis=0)
         e = median_filter(np.linalg.norm(tips - centre, axis=1), cfg.smooth_samples)
@@ -274,8 +281,7 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
     k = still if s[still] <= 0 else int(np.flatnonzero(hold)[np.nanargmin(s[hold])])
     # Back (on, for the release) through the tip's stay inside, across excursions out of it of at most dwell_gap_s: a
     # tracker's jitter takes a tip that rests just inside the surface out and back in, and that is no crossing.
-    dt = float(np.median(np.diff(secs))) if len(secs) > 1 else 0.0
-    gap = int(round(cfg.dwell_gap_s / dt)) if dt > 0 else 0  # in samples
+    gap = gap_samples(secs, cfg)
     while True:
         while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= 0:
             k += step
