@@ -136,7 +136,7 @@ select:
     # Another object in front of a box places its depth band wrong: a bottle set before a bowl covers the bowl's
     # middle, and the band (seeded there) was the bottle's, its points and colour too. Another detection overlapping
     # this box, of another class and at most this many times its area, whose pixels inside it are nearer by more
-    # than depth_band_m than this box's other pixels, is in front: the band is placed by the pixels it leaves.
+    # than depth_band_m than this box's other pixels, is in front: the band is seeded on the pixels it leaves.
     # Larger boxes are left alone (a table's runs under a cup toward the camera, nearer where it covers it). 0: none.
     occluder_area: 4.0           # (float)
     # ... and overlapping it by less than this (intersection over union): a box that much the same is the same

@@ -103,9 +103,9 @@ def measure(colour: NDArray[np.uint8], depth: Optional[NDArray[np.float32]], ray
     frame) are the demonstrator, not the object; the pixels of other objects' boxes inside this one (``holes``:
     K x 4, cx, cy, w, h) are those objects', unless too few pixels are left without them. In a large box, with
     ``up`` (env frame) known, the points of a support surface are left out (:func:`off_support`). The pixels of
-    other boxes overlapping this one (``overlaps``: K x 4), whatever their size, do not give the object's depth
-    where they are in front (:func:`in_front`): a bottle set before a bowl hides its middle, and the band is then
-    the bowl's, not the bottle's, so the bottle's pixels are neither its points nor its colour.
+    other boxes overlapping this one (``overlaps``: K x 4) do not seed the object's depth band where they are in
+    front (:func:`in_front`): a bottle set before a bowl hides its middle, and the band is then the bowl's, not the
+    bottle's, so the bottle's pixels nearer than the band are neither its points nor its colour.
     """
     hgt, wid = colour.shape[:2]
     inner = box_bounds(box, wid, hgt)
