@@ -86,8 +86,7 @@ def overlapping_boxes(box: Box, boxes: list[Box], area: float, max_iou: float) -
         return np.zeros((0, 4), dtype=np.float64)
     out = [(b.cx, b.cy, b.w, b.h) for b in boxes
            if b is not box and b.class_id not in (_BODY, box.class_id) and b.w * b.h <= area * box.w * box.h
-           and abs(b.cx - box.cx) < (b.w + box.w) / 2 and abs(b.cy - box.cy) < (b.h + box.h) / 2
-           and overlap(b, box) < max_iou]
+           and 0 < overlap(b, box) < max_iou]
     return np.array(out, dtype=np.float64).reshape(-1, 4)
 
 
