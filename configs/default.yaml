@@ -61,6 +61,10 @@ parse:
     deposit: pick-place
     # Levin's (1993) put verbs (9.1) not above, and her herd verbs (47.5.2) that say objects are brought together.
     arrange: pick-place
+    insert: pick-place
+    immerse: pick-place
+    implant: pick-place
+    sling: pick-place
     install: pick-place
     mount: pick-place
     situate: pick-place

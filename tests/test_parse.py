@@ -119,6 +119,30 @@ def test_forms_that_people_write(lp: LanguageParser, text: str, verbs: list[str]
     assert result.verbs == verbs and result.target is not None and result.target.name == name, result
 
 
+@pytest.mark.parametrize(("text", "verb", "name"), [
+    ("Hang the towel on the rack.", "hang", "towel"),
+    ("Shove the plate into the oven.", "shove", "plate"),
+    ("Transport the apple to the counter.", "transport", "apple"),
+    ("Slot the knife into the drawer.", "slot", "knife"),  # a tagger reads the bare imperative as a noun
+    ("Move and empty box and newspaper to the TV stand", "move", "box"),  # the object coordinated with the verb
+])
+def test_a_verb_not_in_the_knowledge_base_moves_its_object_when_its_clause_says_where_to(
+        lp: LanguageParser, text: str, verb: str, name: str) -> None:
+    result = lp.parse(text)
+    assert result.verbs == [verb] and [(st.object.name, st.type) for st in result.steps] == [(name, "pick-place")], result
+
+
+@pytest.mark.parametrize("text", ["Face the counter on the right.", "Look at the mug on the table.", "Walk to the sink.",
+                                  "The cup is on the table.", "Turn around and face the sink on the left side."])
+def test_where_to_look_or_stand_is_no_manipulation(lp: LanguageParser, text: str) -> None:
+    assert lp.parse(text).steps == []
+
+
+def test_beside_a_task_verb_a_verb_with_an_object_and_a_place_is_no_step(lp: LanguageParser) -> None:
+    result = lp.parse("Turn left, face the towel on the wall. Grab the towel on the wall. Put the towel in the sink.")
+    assert [(st.object.name, st.type) for st in result.steps] == [("towel", "pick-place")]
+
+
 def test_the_knowledge_base_is_the_config(cfg: Config) -> None:
     kb = dataclasses.replace(cfg.parse, verbs={**cfg.parse.verbs, "wipe": "wipe"})
     result = LanguageParser(SpacyBackend(), kb).parse("Wipe the table.")

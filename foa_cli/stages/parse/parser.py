@@ -43,6 +43,9 @@ _PLURALIA = {"scissors", "tongs", "pliers", "tweezers", "pants", "jeans", "trous
 _NOT_INSTRUCTED = {"amod", "acl", "acl:relcl", "compound", "nmod", "nsubj", "csubj"}
 _CLAUSE_BOUNDARY = {"VERB", "ADP", "SCONJ", "CCONJ", "PUNCT"}
 _DIRECTIONS = {"left", "right", "around", "back", "backward", "backwards", "forward", "forwards", "round"}
+# Where an object goes: the caused-motion construction (Goldberg 1995), a verb with an object and one of these
+# phrases, moves the object, whichever the verb ("organize the bars of soap on the tank", "hang the towel on the rack").
+_GOALS = {"on", "onto", "in", "into", "inside", "to", "under", "underneath", "beneath", "beside", "atop", "behind"}
 
 
 def _attribute(word: str) -> bool:
@@ -193,13 +196,16 @@ class ParseResult:
 
 
 # -- text preparation ------------------------------------------------------------------
-def prepare(text: str, kb: ParseConfig) -> tuple[str, dict[int, str]]:
+def prepare(text: str, kb: ParseConfig, imperative: bool = False) -> tuple[str, dict[int, str]]:
     """Text as the parser should see it, and the multi-word names by character offset.
 
     Fillers go; a transcript in capitals is lower-cased (taggers read capitals
     as proper nouns); a sentence that opens with a task verb gets "please"
     before it, so the verb is not tagged a noun; known multi-word names
-    become one placeholder noun that the parser cannot split.
+    become one placeholder noun that the parser cannot split. With
+    ``imperative``, every sentence gets "please" before its first word: an
+    instruction that no task verb opens may still open with a verb that taggers
+    read as a noun ("Slot the knife into the drawer").
     """
     out = text.strip()
     if kb.fillers:
@@ -210,7 +216,8 @@ def prepare(text: str, kb: ParseConfig) -> tuple[str, dict[int, str]]:
     # The sentence's first word, when it is a task verb in any form ("Places keys on a couch", "Putting two bars of
     # soap in the bin": a title's or a caption's way of saying the imperative).
     out = re.sub(r"(^|[.!?;]\s+)([A-Za-z]+)\b",
-                 lambda m: f"{m.group(1)}please {v}" if (v := _task_verb(m.group(2), kb)) else m.group(0), out)
+                 lambda m: f"{m.group(1)}please {v}" if (v := _task_verb(m.group(2), kb))
+                 else f"{m.group(1)}please {m.group(2)}" if imperative and m.group(2).lower() != "please" else m.group(0), out)
     names: dict[int, str] = {}
     if kb.names:
         pattern = re.compile(r"\b(" + "|".join(sorted(map(re.escape, kb.names), key=len, reverse=True)) + r")(s?)\b", re.I)
@@ -283,6 +290,10 @@ def _object(tree: Tree, kb: ParseConfig, v: Token) -> Optional[Token]:
             shared = [o for o in tree.children(c, "obj")]
             if shared:
                 return shared[0]
+    # A noun the tagger coordinated with the verb is its object ("move and empty box and newspaper to the stand").
+    nouns = [c for c in tree.children(v, "conj") if c.upos in ("NOUN", "PROPN") and c.i > v.i]
+    if nouns:
+        return nouns[0]
     if v.dep == "conj" and v.head >= 0 and tree.tokens[v.head].upos == "VERB":
         inherited = tree.children(tree.tokens[v.head], "obj")
         if inherited and inherited[0].i < v.i:
@@ -400,8 +411,10 @@ def _refine(kb: ParseConfig, task: str, name: Optional[str]) -> str:
     return task
 
 
-def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConfig, info: ParserInfo) -> ParseResult:
-    """The FoA filters of one parsed instruction."""
+def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConfig, info: ParserInfo,
+            caused_motion: bool = False) -> ParseResult:
+    """The FoA filters of one parsed instruction; with ``caused_motion``, a verb that the knowledge database lacks is a
+    pick-place where its clause says that its object goes somewhere (:func:`_caused_motion`)."""
     tree = Tree(tokens, names)
     history: list[tuple[Target, Token, str]] = []  # each object named, its token and its verb's task type
     tasks: list[TaskCandidate] = []
@@ -417,11 +430,27 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
             resolved = None  # no letter in it: a symbol the tagger took for a noun ("pick %")
         if resolved is not None and obj is not None and obj.lower not in _REFERRING and obj.lemma != "one":
             history.append((resolved, obj, _refine(kb, kb.verbs.get(v.lemma, ""), resolved.name)))
-        if v.lemma in kb.verbs:
-            tasks.append(TaskCandidate(v.lemma, resolved, _refine(kb, kb.verbs[v.lemma], resolved.name if resolved else None)))
+        kind = kb.verbs.get(v.lemma) or ("pick-place" if caused_motion and resolved is not None and _caused_motion(tree, kb, v) else None)
+        if kind is not None:
+            tasks.append(TaskCandidate(v.lemma, resolved, _refine(kb, kind, resolved.name if resolved else None)))
             if target is None and resolved is not None:
                 target = resolved
+    if not tasks and not caused_motion:
+        # No verb of the knowledge database: the instruction may still say that its object goes somewhere with
+        # another ("organize the bars of soap on the tank"). Only then: beside a task verb, a verb with an object and
+        # a place is mostly where to look or stand ("face the towel on the wall, grab the towel").
+        return analyse(text, tokens, names, kb, info, caused_motion=True)
     return ParseResult(text, [t.verb for t in tasks], target, tasks, info)
+
+
+def _caused_motion(tree: Tree, kb: ParseConfig, v: Token) -> bool:
+    """Whether ``v``, a verb not in the knowledge database, says that its object is moved: an instruction's own
+    verb (not a purpose, "turn to face the sink") with an object of its own and a phrase of where it goes, whose
+    noun is a place, not a direction ("face the counter to the right")."""
+    if v.dep.split(":")[0] not in ("root", "conj") or not tree.children(v, "obj"):
+        return False
+    return any(adp in _GOALS and p.upos in ("NOUN", "PROPN") and p.lower not in _DIRECTIONS and p.lower not in POSITIONS
+               and p.lemma not in kb.motion_nouns for adp, p in tree.preps(v))
 
 
 def _purpose(tokens: list[Token], v: Token) -> bool:
@@ -513,6 +542,15 @@ class LanguageParser:
                 # and "pick up slowly" stay an adjective and adverbs, and name nothing.
                 if not any(t.idx == at and t.upos in ("NOUN", "PROPN") for t in toks):
                     continue
+                retry = analyse(texts[i], toks, names, self.kb, self.backend.info)
+                if retry.target is not None:
+                    results[i] = retry
+        # No task verb at all: read as an imperative, its first word may be a verb that moves its object (analyse's
+        # caused motion), though a tagger took it for a noun.
+        bare = [i for i, r in enumerate(results) if not r.tasks]
+        if bare:
+            redo = [prepare(texts[i], self.kb, imperative=True) for i in bare]
+            for i, (_, names), toks in zip(bare, redo, self.backend.parse([text for text, _ in redo])):
                 retry = analyse(texts[i], toks, names, self.kb, self.backend.info)
                 if retry.target is not None:
                     results[i] = retry

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 82f2899851e29694
+inputs_sha256: c4c6295318d7309e
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
