@@ -4,6 +4,7 @@ as its own task; moved distractors; the evaluation per step."""
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -11,6 +12,7 @@ from typing import Any
 import pytest
 import yaml
 
+from foa_cli import artifacts
 from foa_cli.config import Config
 from foa_cli.eval.outcome import Outcome, sequence_rows
 from foa_cli.stages.detect.events import Candidate, choose, choose_sequence
@@ -123,6 +125,37 @@ def test_a_step_whose_object_is_never_seen_is_named_and_the_rest_written(two_ste
     assert empty["type"] == "rotate-linkage" and "grasp" not in empty
     selected = json.loads((tmp_path / rec.stem / "select.json").read_text())
     assert selected["steps"][1]["missing"].startswith("the detector (recorded) has no class for 'fridge'")
+
+
+def test_a_step_whose_object_is_seen_only_after_it_was_put_down_says_so(two_steps: tuple[Path, dict[str, Any]],
+                                                                          tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    """An object that stood out of view until it was put down (behind the demonstrator, or hidden by another): its
+    step has no grasp, and detect.json says when the object was first seen, not only that no grasp was found."""
+    rec, truth = two_steps
+    for stage in ("parse", "select"):
+        code, _, err = run(capsys, monkeypatch, stage, str(rec), "-o", str(tmp_path))
+        assert code == 0, err
+    npz = tmp_path / rec.stem / artifacts.SELECT_NPZ
+    arrays = artifacts.read_npz(npz)
+    arrays["step_mask"][1] &= arrays["t"] > truth["steps"][1]["release"]["t"]  # the camera sees it only once put down
+    artifacts.write_npz(npz, arrays)
+    code, _, err = run(capsys, monkeypatch, "detect", str(rec), "-o", str(tmp_path))
+    assert code == 0, err
+    second = json.loads((tmp_path / rec.stem / "detect.json").read_text())["steps"][1]
+    assert second["grasp"] is None and second["missing"].startswith("no grasp among"), second
+    assert re.search(r"\(the \w+ is seen in 0 of the \d+ frames before it was put down at [\d.]+ s: where it stood, "
+                     r"it was not seen\)$", second["missing"]), second["missing"]
+    # Seen until just after it was taken, and nowhere after: no release, and where it was put, it was not seen.
+    code, _, err = run(capsys, monkeypatch, "select", str(rec), "-o", str(tmp_path), "--force")
+    assert code == 0, err
+    arrays = artifacts.read_npz(npz)
+    arrays["step_mask"][1] &= arrays["t"] < truth["steps"][1]["grasp"]["t"] + 0.5  # ... and not after its grasp
+    artifacts.write_npz(npz, arrays)
+    code, _, err = run(capsys, monkeypatch, "detect", str(rec), "-o", str(tmp_path))
+    assert code == 0, err
+    second = json.loads((tmp_path / rec.stem / "detect.json").read_text())["steps"][1]
+    assert second["missing"] and "it was not seen" in second["missing"] and "after it was taken" in second["missing"], second
 
 
 def test_a_whole_sequence_is_right_only_when_every_step_is() -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
@@ -14,7 +15,15 @@ from foa_cli import __version__, artifacts, pipeline
 from foa_cli.config import Config
 from foa_cli.errors import ArtifactError, DetectionError
 from foa_cli.recording.reader import Recording
-from foa_cli.stages.detect.events import DEFINITION, Candidate, GraspRelease, candidates, choose_sequence, events, pairs
+from foa_cli.stages.detect.events import (
+    DEFINITION,
+    Candidate,
+    GraspRelease,
+    candidates,
+    choose_sequence,
+    events,
+    pairs,
+)
 from foa_cli.stages.detect.locations import Locations, locations
 from foa_cli.stages.parse.parser import Target
 from foa_cli.stages.parse.stage import read_parsed
@@ -186,7 +195,7 @@ def detect_recording(cfg: Config, recording: Path, out: Path, force: bool = Fals
         masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
         said = _said_ns(rec, folder, len(masks)) if cfg.detect.said_prior > 0 else None
         results, loc, tips = grasp_release_steps(rec, arrays, masks, cfg, said)
-        steps = _step_events(rec, selected, results, cfg)
+        steps = _step_events(rec, selected, results, cfg, arrays, masks)
         # The top level: the first step found whole, else the first whose object is seen (select.json's target).
         seen = [k for k, st in enumerate(steps) if not (selected.steps and selected.steps[k].missing)] or [0]
         top = next((k for k in seen if results[k].grasp and results[k].release), seen[0])
@@ -241,7 +250,37 @@ def grasp_release_steps(rec: Recording, arrays: dict[str, Any], masks: NDArray[n
     return choose_sequence([c for _, c in per_step], cfg.detect, said_ns), loc, tips
 
 
-def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease], cfg: Config) -> tuple[StepEvents, ...]:
+def _out_of_view(rec: Recording, arrays: dict[str, Any], mask: NDArray[np.bool_], result: GraspRelease, name: str,
+                 lacking: str, cfg: Config) -> str:
+    """Why the camera could not show the missing event, where the target's detections say, in parentheses ("" where
+    they do not): no grasp, and the target seen in fewer than ``existence_threshold`` of the frames before its
+    best-evidenced release (it stood out of view: behind the demonstrator or another object); no release, and seen
+    that seldom after its best-evidenced grasp (put down out of view: an object at rest stays seen). A stray detection far off does not
+    make it seen."""
+    frames = arrays["frame_stamp_ns"]
+    seen = np.isin(frames, arrays["stamp_ns"][mask])
+    notes = []
+
+    def rarely(where: NDArray[np.bool_]) -> Optional[str]:
+        n = int(where.sum())
+        return f"{int(seen[where].sum())} of the {n} frames" if n and seen[where].mean() < cfg.detect.existence_threshold else None
+
+    grasps, releases = events(result.candidates, cfg.detect)
+    if "grasp" in lacking and releases:
+        put = max(releases, key=lambda e: e[1])[0].contact_start_ns  # the best-evidenced release
+        if k := rarely(frames < put):
+            notes.append(f"the {name} is seen in {k} before it was put down at {pipeline.stamp_t(rec, put):.1f} s: "
+                         "where it stood, it was not seen")
+    if "release" in lacking and grasps:
+        taken = max(grasps, key=lambda e: e[1])[0].contact_end_ns
+        if k := rarely(frames > taken):
+            notes.append(f"the {name} is seen in {k} after it was taken at {pipeline.stamp_t(rec, taken):.1f} s: "
+                         "where it was put, it was not seen")
+    return f" ({'; '.join(notes)})" if notes else ""
+
+
+def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease], cfg: Config,
+                 arrays: dict[str, Any], masks: NDArray[np.bool_]) -> tuple[StepEvents, ...]:
     """Each step's events as detect.json lists them, with why a step has none."""
     out = []
     for k, result in enumerate(results):
@@ -255,7 +294,8 @@ def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease]
             else:
                 lacking = " and ".join(n for n, e in (("grasp", grasps or result.grasp), ("release", releases or result.release)) if not e) \
                     or "grasp and release of one hand in order"
-                missing = f"no {lacking} among {len(result.candidates)} candidates"
+                missing = f"no {lacking} among {len(result.candidates)} candidates" + _out_of_view(
+                    rec, arrays, masks[k], result, obj.name, lacking, cfg)
         out.append(StepEvents(obj, Event.of(rec, result.grasp) if result.grasp else None,
                               Event.of(rec, result.release) if result.release else None, missing))
     return tuple(out)
@@ -282,5 +322,8 @@ def require_events(recording: Path, detected: Detected, cfg: Config) -> tuple[Ev
         raise DetectionError(f"{recording}: no hand comes within {cfg.detect.max_hand_distance_m} m of the target "
                              f"(closest: {detected.closest_m} m); check the skeleton and the target")
     missing = " and ".join(k for k, e in (("grasp", detected.grasp), ("release", detected.release)) if not e)
-    raise DetectionError(f"{recording}: no {missing} found among {len(detected.candidates)} candidates "
-                         "(see detect.json); the target's existence probability never changed as a grasp or release would")
+    # The target's step says why, where the camera could not show it (_out_of_view).
+    why = next((m.group(1) for st in detected.steps if st.object == detected.target and st.missing
+                and (m := re.search(r" candidates \((.+)\)$", st.missing))), None)
+    raise DetectionError(f"{recording}: no {missing} found among {len(detected.candidates)} candidates (see detect.json); "
+                         + (why or "the target's existence probability never changed as a grasp or release would"))
