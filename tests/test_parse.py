@@ -124,6 +124,7 @@ def test_forms_that_people_write(lp: LanguageParser, text: str, verbs: list[str]
     ("Shove the plate into the oven.", "shove", "plate"),
     ("Transport the apple to the counter.", "transport", "apple"),
     ("Slot the knife into the drawer.", "slot", "knife"),  # a tagger reads the bare imperative as a noun
+    ("Plcae a mug on the table.", "plcae", "mug"),  # a task verb misspelt is a verb still
     ("Move and empty box and newspaper to the TV stand", "move", "box"),  # the object coordinated with the verb
 ])
 def test_a_verb_not_in_the_knowledge_base_moves_its_object_when_its_clause_says_where_to(

@@ -203,9 +203,9 @@ def prepare(text: str, kb: ParseConfig, imperative: bool = False) -> tuple[str, 
     as proper nouns); a sentence that opens with a task verb gets "please"
     before it, so the verb is not tagged a noun; known multi-word names
     become one placeholder noun that the parser cannot split. With
-    ``imperative``, every sentence gets "please" before its first word: an
+    ``imperative``, every sentence gets "please" before its first word, lower-cased: an
     instruction that no task verb opens may still open with a verb that taggers
-    read as a noun ("Slot the knife into the drawer").
+    read as a noun ("Slot the knife into the drawer"), or one misspelt ("Plcae a mug").
     """
     out = text.strip()
     if kb.fillers:
@@ -217,7 +217,7 @@ def prepare(text: str, kb: ParseConfig, imperative: bool = False) -> tuple[str, 
     # soap in the bin": a title's or a caption's way of saying the imperative).
     out = re.sub(r"(^|[.!?;]\s+)([A-Za-z]+)\b",
                  lambda m: f"{m.group(1)}please {v}" if (v := _task_verb(m.group(2), kb))
-                 else f"{m.group(1)}please {m.group(2)}" if imperative and m.group(2).lower() != "please" else m.group(0), out)
+                 else f"{m.group(1)}please {m.group(2).lower()}" if imperative and m.group(2).lower() != "please" else m.group(0), out)
     names: dict[int, str] = {}
     if kb.names:
         pattern = re.compile(r"\b(" + "|".join(sorted(map(re.escape, kb.names), key=len, reverse=True)) + r")(s?)\b", re.I)
