@@ -81,6 +81,15 @@ def test_part_nouns_target_the_whole(lp: LanguageParser) -> None:
     assert result.tasks[0].type == "rotate-linkage"
 
 
+@pytest.mark.parametrize(("text", "name"), [("Open the oven door.", "oven"), ("Open the heavy door.", "door"),
+                                            ("Close the open door.", "door")])
+def test_a_modifier_that_english_has_only_as_a_noun_names_the_whole(lp: LanguageParser, text: str, name: str) -> None:
+    """spaCy tags "oven" in "the oven door" an adjective; the lemmatizer's lexicon knows it only as a noun, and
+    "heavy" and "open" as adjectives too: those stay modifiers of the door."""
+    target = lp.parse(text).target
+    assert target is not None and target.name == name, target
+
+
 def test_the_object_refines_the_task(lp: LanguageParser) -> None:
     assert lp.parse("Open the drawer.").tasks[0].type == "slide"
     assert lp.parse("Open the microwave.").tasks[0].type == "rotate-linkage"
