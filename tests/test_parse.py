@@ -90,6 +90,18 @@ def test_a_modifier_that_english_has_only_as_a_noun_names_the_whole(lp: Language
     assert target is not None and target.name == name, target
 
 
+def test_an_adjective_heading_an_object_is_named_as_said(lp: LanguageParser) -> None:
+    """spaCy tags "cleaner" here an adjective, lemma "clean": named by its lemma, the cleaner's step would split."""
+    result = lp.parse("Grab the cleaner, put the cleaner in, close the cabinet.")
+    assert [(st.object.name, st.type) for st in result.steps] == [("cleaner", "pick-place"), ("cabinet", "rotate-linkage")]
+
+
+def test_a_turn_to_the_left_shares_no_object(lp: LanguageParser) -> None:
+    """"turn left" is a way of moving, though spaCy reads "left" as the verb leave: it is no rotation of the cleaner."""
+    result = lp.parse("Turn left and bring the cleaner to the toilet.")
+    assert [(st.object.name, st.type) for st in result.steps] == [("cleaner", "pick-place")]
+
+
 def test_the_object_refines_the_task(lp: LanguageParser) -> None:
     assert lp.parse("Open the drawer.").tasks[0].type == "slide"
     assert lp.parse("Open the microwave.").tasks[0].type == "rotate-linkage"

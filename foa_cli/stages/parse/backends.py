@@ -88,11 +88,11 @@ class SpacyBackend:
         return out
 
     def _token(self, t: Any, sent: int) -> Token:
-        upos, dep = t.pos_, _SPACY_TO_UD.get(t.dep_, t.dep_)
+        upos, dep, lemma = t.pos_, _SPACY_TO_UD.get(t.dep_, t.dep_), t.lemma_.lower()
         if upos == "ADJ" and dep == "amod" and t.lower_ in self._nouns_only:
             # A modifier that English has only as a noun is one, whatever the tagger says ("the oven door": oven/ADJ).
-            upos, dep = "NOUN", "compound"
-        return Token(t.i, t.text, t.lemma_.lower(), upos, dep, -1 if t.head.i == t.i else t.head.i, sent, t.idx)
+            upos, dep, lemma = "NOUN", "compound", t.lower_
+        return Token(t.i, t.text, lemma, upos, dep, -1 if t.head.i == t.i else t.head.i, sent, t.idx)
 
 
 def _nouns_only(nlp: Any) -> frozenset[str]:

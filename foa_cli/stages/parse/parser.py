@@ -283,7 +283,8 @@ def _object(tree: Tree, kb: ParseConfig, v: Token) -> Optional[Token]:
     objs = [c for c in tree.children(v, "obj") if c.lower != "please"]
     if objs:
         return objs[0]
-    if any(c.lower in _DIRECTIONS for c in tree.children(v, "advmod", "prt", "compound:prt", "compound")):
+    # (a direction the tagger read as a verb too: "turn left", left/VERB xcomp, lemma leave)
+    if any(c.lower in _DIRECTIONS for c in tree.children(v, "advmod", "prt", "compound:prt", "compound", "xcomp")):
         return None
     for c in tree.children(v, "conj"):  # "pick up and put away the cup"; not "turn around and face the counter"
         if c.upos == "VERB" and c.i > v.i and c.lemma in kb.verbs:
@@ -345,7 +346,9 @@ def _name(tree: Tree, kb: ParseConfig, noun: Token) -> tuple[Optional[str], Opti
             return " ".join(words), part, noun
         if part is None:
             return None, None, noun
-    head = noun.lower if noun.lower in _PLURALIA else lemma
+    # An adjective the tagger made an object's head is named as said: "put the cleaner in" (cleaner/ADJ) is
+    # the cleaner, not "clean".
+    head = noun.lower if noun.lower in _PLURALIA or noun.upos == "ADJ" else lemma
     return " ".join(_words(tree, kb, noun) + [head]), None, noun
 
 
