@@ -66,6 +66,9 @@ def test_a_shorter_name_may_say_the_same_object() -> None:
     # "bag" is a quantity noun ("a bag of chips"), but what is closed is the bag itself
     ("Pick up the water bottle and put it into the bag, and then close the bag.",
      [("pick-place", "water bottle"), ("rotate-linkage", "bag")]),
+    # gapping: the verb said once for two objects, each with its own place
+    ("Put the fork in the drawer and the knife on the board.", [("pick-place", "fork"), ("pick-place", "knife")]),
+    ("Put the fork in the drawer and the cabinet.", [("pick-place", "fork")]),  # two places, one object
 ])
 def test_the_parser_lists_the_steps_in_order(lp: LanguageParser, text: str, steps: list[tuple[str, str]]) -> None:
     got = lp.parse(text)

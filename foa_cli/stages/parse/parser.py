@@ -421,6 +421,7 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
     tree = Tree(tokens, names)
     history: list[tuple[Target, Token, str]] = []  # each object named, its token and its verb's task type
     tasks: list[TaskCandidate] = []
+    said: list[str] = []  # the task verbs, each once as said (a gapped one's tasks are two)
     target: Optional[Target] = None
     for v in tokens:
         if v.upos != "VERB" or (v.dep in _NOT_INSTRUCTED and not _purpose(tokens, v)):
@@ -435,15 +436,35 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
             history.append((resolved, obj, _refine(kb, kb.verbs.get(v.lemma, ""), resolved.name)))
         kind = kb.verbs.get(v.lemma) or ("pick-place" if caused_motion and resolved is not None and _caused_motion(tree, kb, v) else None)
         if kind is not None:
+            said.append(v.lemma)
             tasks.append(TaskCandidate(v.lemma, resolved, _refine(kb, kind, resolved.name if resolved else None)))
             if target is None and resolved is not None:
                 target = resolved
+            for other in _gapped(tree, v) if resolved is not None else []:  # "... and the knife on the board"
+                also = _resolve(tree, kb, other, v, history)
+                if also is not None:
+                    history.append((also, other, _refine(kb, kind, also.name)))
+                    tasks.append(TaskCandidate(v.lemma, also, _refine(kb, kind, also.name)))
     if not tasks and not caused_motion:
         # No verb of the knowledge database: the instruction may still say that its object goes somewhere with
         # another ("organize the bars of soap on the tank"). Only then: beside a task verb, a verb with an object and
         # a place is mostly where to look or stand ("face the towel on the wall, grab the towel").
         return analyse(text, tokens, names, kb, info, caused_motion=True)
-    return ParseResult(text, [t.verb for t in tasks], target, tasks, info)
+    return ParseResult(text, said, target, tasks, info)
+
+
+def _gapped(tree: Tree, v: Token) -> list[Token]:
+    """Objects of ``v`` said again with the verb left out (gapping): "put the fork in the drawer and the knife on
+    the board". spaCy coordinates the second object with the first place ("drawer ... and the knife") and attaches
+    the second place to the verb; so a noun coordinated with one of the verb's places, followed by another of its
+    places, is another object of the verb ("in the drawer and the cabinet", one place after, is not)."""
+    places = [(adp, p) for adp, p in tree.preps(v) if adp in _GOALS]
+    out = []
+    for _, p in places:
+        for c in tree.children(p, "conj"):
+            if c.upos in ("NOUN", "PROPN") and any(q.i > c.i for _, q in places):
+                out.append(c)
+    return out
 
 
 def _caused_motion(tree: Tree, kb: ParseConfig, v: Token) -> bool:
