@@ -254,9 +254,9 @@ def _out_of_view(rec: Recording, arrays: dict[str, Any], mask: NDArray[np.bool_]
                  lacking: str, cfg: Config) -> str:
     """Why the camera could not show the missing event, where the target's detections say, in parentheses ("" where
     they do not): no grasp, and the target seen in fewer than ``existence_threshold`` of the frames before its
-    best-evidenced release (it stood out of view: behind the demonstrator or another object); no release, and seen
-    that seldom after its best-evidenced grasp (put down out of view: an object at rest stays seen). A stray detection far off does not
-    make it seen."""
+    best-evidenced release (it stood out of view: behind the demonstrator or another object); no release, and
+    seen that seldom after its best-evidenced grasp (put down out of view: an object at rest stays seen). A
+    share of the frames, so that a stray detection far off does not make it seen."""
     frames = arrays["frame_stamp_ns"]
     seen = np.isin(frames, arrays["stamp_ns"][mask])
     notes = []

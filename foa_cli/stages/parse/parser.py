@@ -44,7 +44,8 @@ _NOT_INSTRUCTED = {"amod", "acl", "acl:relcl", "compound", "nmod", "nsubj", "csu
 _CLAUSE_BOUNDARY = {"VERB", "ADP", "SCONJ", "CCONJ", "PUNCT"}
 _DIRECTIONS = {"left", "right", "around", "back", "backward", "backwards", "forward", "forwards", "round"}
 # Where an object goes: the caused-motion construction (Goldberg 1995), a verb with an object and one of these
-# phrases, moves the object, whichever the verb ("organize the bars of soap on the tank", "hang the towel on the rack").
+# phrases, moves the object, whichever the verb ("organize the bars of soap on the tank", "hang the towel on the rack");
+# two of them after one verb may each have their object (gapping: "the fork in the drawer and the knife on the board").
 _GOALS = {"on", "onto", "in", "into", "inside", "to", "under", "underneath", "beneath", "beside", "atop", "behind"}
 
 
