@@ -28,7 +28,7 @@ from foa_cli.eval.outcome import (
 )
 from foa_cli.eval.runner import every_point
 from foa_cli.recording.files import find_recordings, recording_name
-from foa_cli.stages.detect.stage import Event, grasp_release_steps
+from foa_cli.stages.detect.stage import Event, _said_ns, grasp_release_steps
 
 
 def one(cfg_over: tuple[str, ...], rec_path: Path, runs: Path) -> list[Outcome]:
@@ -43,7 +43,8 @@ def one(cfg_over: tuple[str, ...], rec_path: Path, runs: Path) -> list[Outcome]:
     rec = pipeline.shared_recording(rec_path, cfg)
     arrays = artifacts.read_npz(folder / artifacts.SELECT_NPZ, artifacts.SELECT_SCHEMA)
     masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
-    results, _, _ = grasp_release_steps(rec, arrays, masks, cfg)
+    said = _said_ns(rec, folder, len(masks)) if cfg.detect.said_prior > 0 else None  # as foa detect weighs them
+    results, _, _ = grasp_release_steps(rec, arrays, masks, cfg, said)
     return step_outcomes(name, truth, "verbal-foa", [(Event.of(rec, r.grasp).to_doc() if r.grasp else None,
                                                        Event.of(rec, r.release).to_doc() if r.release else None) for r in results])
 
