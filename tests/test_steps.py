@@ -69,11 +69,16 @@ def test_a_shorter_name_may_say_the_same_object() -> None:
     # gapping: the verb said once for two objects, each with its own place
     ("Put the fork in the drawer and the knife on the board.", [("pick-place", "fork"), ("pick-place", "knife")]),
     ("Put the fork in the drawer and the cabinet.", [("pick-place", "fork")]),  # two places, one object
+    # the order done, where a clause says it is not the order said
+    ("Before you close the oven, take the tray out.", [("pick-place", "tray"), ("rotate-linkage", "oven")]),
+    ("Take the juice out after opening the fridge.", [("rotate-linkage", "fridge"), ("pick-place", "juice")]),
+    ("Put the apple in the basket, then do the same with the banana.", [("pick-place", "apple"), ("pick-place", "banana")]),
 ])
 def test_the_parser_lists_the_steps_in_order(lp: LanguageParser, text: str, steps: list[tuple[str, str]]) -> None:
     got = lp.parse(text)
     assert [(st.type, st.object.name) for st in got.steps] == steps
     assert got.to_dict()["steps"][0]["object"]["name"] == steps[0][1]
+    assert got.target is not None and got.target.name == steps[0][1]  # the first step's, in time
 
 
 def test_accuracy_on_our_instructions_of_several_steps(lp: LanguageParser) -> None:

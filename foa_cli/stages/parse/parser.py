@@ -423,8 +423,14 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
     history: list[tuple[Target, Token, str]] = []  # each object named, its token and its verb's task type
     tasks: list[TaskCandidate] = []
     said: list[str] = []  # the task verbs, each once as said (a gapped one's tasks are two)
-    target: Optional[Target] = None
+    order: list[tuple[float, int]] = []  # when each task is done, as the text orders them (_when)
     for v in tokens:
+        if tasks and (again := _the_same(tree, kb, v, history)) is not None:
+            # "then do the same with the banana": the last manipulation again, with that object
+            last = max(zip(order, tasks), key=lambda p: p[0])[1]
+            order.append(_when(tree, v))
+            tasks.append(TaskCandidate(last.verb, again, _refine(kb, last.type, again.name)))
+            continue
         if v.upos != "VERB" or (v.dep in _NOT_INSTRUCTED and not _purpose(tokens, v)):
             continue
         obj = _object(tree, kb, v)
@@ -436,22 +442,62 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
         if resolved is not None and obj is not None and obj.lower not in _REFERRING and obj.lemma != "one":
             history.append((resolved, obj, _refine(kb, kb.verbs.get(v.lemma, ""), resolved.name)))
         kind = kb.verbs.get(v.lemma) or ("pick-place" if caused_motion and resolved is not None and _caused_motion(tree, kb, v) else None)
+        when = _when(tree, v)
         if kind is not None:
             said.append(v.lemma)
+            order.append(when)
             tasks.append(TaskCandidate(v.lemma, resolved, _refine(kb, kind, resolved.name if resolved else None)))
-            if target is None and resolved is not None:
-                target = resolved
             for other in _gapped(tree, v) if resolved is not None else []:  # "... and the knife on the board"
                 also = _resolve(tree, kb, other, v, history)
                 if also is not None:
                     history.append((also, other, _refine(kb, kind, also.name)))
+                    order.append(when)
                     tasks.append(TaskCandidate(v.lemma, also, _refine(kb, kind, also.name)))
     if not tasks and not caused_motion:
         # No verb of the knowledge database: the instruction may still say that its object goes somewhere with
         # another ("organize the bars of soap on the tank"). Only then: beside a task verb, a verb with an object and
         # a place is mostly where to look or stand ("face the towel on the wall, grab the towel").
         return analyse(text, tokens, names, kb, info, caused_motion=True)
+    tasks = [t for _, t in sorted(zip(order, tasks), key=lambda p: p[0])]  # stable: as said, but "before you ..."
+    target = next((t.object for t in tasks if t.object is not None), None)  # the first step's, in time
     return ParseResult(text, said, target, tasks, info)
+
+
+def _span(tree: Tree, t: Token) -> tuple[int, int]:
+    """The first and last token index of ``t``'s subtree."""
+    lo = hi = t.i
+    for c in tree.kids[t.i]:
+        a, b = _span(tree, c)
+        lo, hi = min(lo, a), max(hi, b)
+    return lo, hi
+
+
+def _when(tree: Tree, v: Token) -> tuple[float, int]:
+    """Where verb ``v``'s task falls in time, as a sort key: where it is said, unless its clause says it comes
+    before or after another's ("before you close the oven, take the tray out": the closing after the taking, its
+    clause's head and all of that head's clause; "take the juice out after opening the fridge": the opening first)."""
+    t = v
+    while t.head >= 0:
+        head = tree.tokens[t.head]
+        marker = None
+        if t.dep == "advcl":
+            marker = next((c.lower for c in tree.children(t, "mark")), None)
+        elif t.dep == "pcomp" and head.upos == "ADP" and head.head >= 0:
+            marker, head = head.lower, tree.tokens[head.head]
+        if marker in ("before", "until"):
+            return _span(tree, head)[1] + 0.5, v.i
+        if marker in ("after", "once"):
+            return _span(tree, head)[0] - 0.5, v.i
+        t = head
+    return float(v.i), v.i
+
+
+def _the_same(tree: Tree, kb: ParseConfig, v: Token, history: list[tuple[Target, Token, str]]) -> Optional[Target]:
+    """The object of "do the same with X" (``v`` is "do", which spaCy may tag an auxiliary), or None."""
+    if v.lemma != "do" or v.upos not in ("VERB", "AUX") or not any(c.lemma == "same" for c in tree.children(v, "obj")):
+        return None
+    other = next((p for adp, p in tree.preps(v) if adp == "with" and p.upos in ("NOUN", "PROPN")), None)
+    return _resolve(tree, kb, other, v, history) if other is not None else None
 
 
 def _gapped(tree: Tree, v: Token) -> list[Token]:
