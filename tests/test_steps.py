@@ -73,6 +73,9 @@ def test_a_shorter_name_may_say_the_same_object() -> None:
     ("Before you close the oven, take the tray out.", [("pick-place", "tray"), ("rotate-linkage", "oven")]),
     ("Take the juice out after opening the fridge.", [("rotate-linkage", "fridge"), ("pick-place", "juice")]),
     ("Put the apple in the basket, then do the same with the banana.", [("pick-place", "apple"), ("pick-place", "banana")]),
+    ("Move the green bottle to the left and then the blue bottle to the right.",
+     [("pick-place", "bottle"), ("pick-place", "bottle")]),  # the verb left out, the place said
+    ("Pick up the cup. The red one.", [("pick-place", "cup")]),  # no place: it names the object, no second step
 ])
 def test_the_parser_lists_the_steps_in_order(lp: LanguageParser, text: str, steps: list[tuple[str, str]]) -> None:
     got = lp.parse(text)

@@ -425,8 +425,9 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
     said: list[str] = []  # the task verbs, each once as said (a gapped one's tasks are two)
     order: list[tuple[float, int]] = []  # when each task is done, as the text orders them (_when)
     for v in tokens:
-        if tasks and (again := _the_same(tree, kb, v, history)) is not None:
-            # "then do the same with the banana": the last manipulation again, with that object
+        if tasks and (again := _the_same(tree, kb, v, history) or _elided(tree, kb, v, history)) is not None:
+            # "then do the same with the banana", "and then the blue one to the right": the last manipulation
+            # again, with that object
             last = max(zip(order, tasks), key=lambda p: p[0])[1]
             order.append(_when(tree, v))
             tasks.append(TaskCandidate(last.verb, again, _refine(kb, last.type, again.name)))
@@ -498,6 +499,17 @@ def _the_same(tree: Tree, kb: ParseConfig, v: Token, history: list[tuple[Target,
         return None
     other = next((p for adp, p in tree.preps(v) if adp == "with" and p.upos in ("NOUN", "PROPN")), None)
     return _resolve(tree, kb, other, v, history) if other is not None else None
+
+
+def _elided(tree: Tree, kb: ParseConfig, t: Token, history: list[tuple[Target, Token, str]]) -> Optional[Target]:
+    """The object of a clause whose verb is left out, said after a manipulation: a noun that heads its own
+    sentence with a place it goes to ("move the green bottle to the left, and then the blue bottle to the right"),
+    or None. Without the place ("the red one.") it names an object, and says no more."""
+    if t.dep != "root" or t.upos not in ("NOUN", "PROPN"):
+        return None
+    if not any(adp in _GOALS and p.upos in ("NOUN", "PROPN") for adp, p in tree.preps(t)):
+        return None
+    return _resolve(tree, kb, t, t, history)
 
 
 def _gapped(tree: Tree, v: Token) -> list[Token]:
