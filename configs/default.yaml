@@ -50,6 +50,8 @@ parse:
     get: pick-place
     fetch: pick-place
     hand: pick-place
+    give: pick-place
+    deliver: pick-place
     relocate: pick-place
     transfer: pick-place
     throw: pick-place

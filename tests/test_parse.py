@@ -50,6 +50,7 @@ def lp(cfg: Config) -> LanguageParser:
     ("Take the orange juice.", ["take"], "orange juice", None),
     ("Cook an apple and put it in the fridge.", ["cook", "put"], "apple", None),
     ("Place book on right bedside table", ["place"], "book", None),
+    ("Give me the blue cup.", ["give"], "cup", "blue"),
 ])
 def test_real_speech(lp: LanguageParser, text: str, verbs: list[str], name: str, color: Color) -> None:
     result = lp.parse(text)

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: a0d4216adb15af8f
+inputs_sha256: ca616c2039f79ee2
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

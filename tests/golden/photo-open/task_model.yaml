@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: c4e5ca3b34fddc15
+inputs_sha256: 099f5a2ba13a5e05
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 5226169d203305a5
+inputs_sha256: 4947ceaf9bdb8141
 recording: pick-place-spatial
 instruction: Okay, so I take the red apple and put it on the other side.
 frame: world

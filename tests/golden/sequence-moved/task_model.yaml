@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: edeaa10cecd5f9a6
+inputs_sha256: 9d8a80c2993b9620
 recording: sequence-moved
 instruction: Okay, so I take the red apple and put it on the other side. Then pick up the orange Put it down here.
 frame: world
