@@ -72,6 +72,9 @@ def test_a_shorter_name_may_say_the_same_object() -> None:
     # the order done, where a clause says it is not the order said
     ("Before you close the oven, take the tray out.", [("pick-place", "tray"), ("rotate-linkage", "oven")]),
     ("Take the juice out after opening the fridge.", [("rotate-linkage", "fridge"), ("pick-place", "juice")]),
+    # messages joined without stops: "after that" is "then", not a clause's "after"
+    ("Now I open the microwave After that I take the orange And place it on the other side.",
+     [("rotate-linkage", "microwave"), ("pick-place", "orange")]),
     ("Put the apple in the basket, then do the same with the banana.", [("pick-place", "apple"), ("pick-place", "banana")]),
     ("Move the green bottle to the left and then the blue bottle to the right.",
      [("pick-place", "bottle"), ("pick-place", "bottle")]),  # the verb left out, the place said

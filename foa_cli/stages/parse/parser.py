@@ -482,7 +482,8 @@ def _when(tree: Tree, v: Token) -> tuple[float, int]:
         head = tree.tokens[t.head]
         marker = None
         if t.dep == "advcl":
-            marker = next((c.lower for c in tree.children(t, "mark")), None)
+            # (not a marker with an object of its own: "after that I take the orange" is "then", said run on)
+            marker = next((c.lower for c in tree.children(t, "mark") if not tree.kids[c.i]), None)
         elif t.dep == "pcomp" and head.upos == "ADP" and head.head >= 0:
             marker, head = head.lower, tree.tokens[head.head]
         if marker in ("before", "until"):
