@@ -79,6 +79,7 @@ def test_a_shorter_name_may_say_the_same_object() -> None:
     ("Move the green bottle to the left and then the blue bottle to the right.",
      [("pick-place", "bottle"), ("pick-place", "bottle")]),  # the verb left out, the place said
     ("Pick up the cup. The red one.", [("pick-place", "cup")]),  # no place: it names the object, no second step
+    ("Pick up the cup. The one on the left.", [("pick-place", "cup")]),  # where it is, not where it goes
 ])
 def test_the_parser_lists_the_steps_in_order(lp: LanguageParser, text: str, steps: list[tuple[str, str]]) -> None:
     got = lp.parse(text)

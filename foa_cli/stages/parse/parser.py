@@ -505,10 +505,11 @@ def _the_same(tree: Tree, kb: ParseConfig, v: Token, history: list[tuple[Target,
 def _elided(tree: Tree, kb: ParseConfig, t: Token, history: list[tuple[Target, Token, str]]) -> Optional[Target]:
     """The object of a clause whose verb is left out, said after a manipulation: a noun that heads its own
     sentence with a place it goes to ("move the green bottle to the left, and then the blue bottle to the right"),
-    or None. Without the place ("the red one.") it names an object, and says no more."""
+    or None. Without a place it goes to ("the red one.", "the plate on the left.": where it is) it names an object,
+    and says no more."""
     if t.dep != "root" or t.upos not in ("NOUN", "PROPN"):
         return None
-    if not any(adp in _GOALS and p.upos in ("NOUN", "PROPN") for adp, p in tree.preps(t)):
+    if not any(adp in ("to", "into", "onto") and p.upos in ("NOUN", "PROPN") for adp, p in tree.preps(t)):
         return None
     return _resolve(tree, kb, t, t, history)
 
