@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 from foa_cli import artifacts, pipeline
 from foa_cli.config import load_config
@@ -28,23 +28,35 @@ from foa_cli.eval.outcome import (
 )
 from foa_cli.eval.runner import every_point
 from foa_cli.recording.files import find_recordings, recording_name
+from foa_cli.recording.reader import Recording
+from foa_cli.stages.detect.events import GraspRelease
 from foa_cli.stages.detect.stage import Event, _said_ns, grasp_release_steps
+
+
+def detect_alone(cfg_over: tuple[str, ...], rec_path: Path, runs: Path) -> Optional[tuple[Recording, list[GraspRelease]]]:
+    """The recording and each step's chosen grasp and release, by detect alone on its selection in ``runs``, as
+    foa detect chooses them (each step weighed by when it was said, with ``detect.said_prior``); None without a
+    select.npz."""
+    cfg = every_point(load_config(None, cfg_over))
+    folder = artifacts.stage_dir(runs, recording_name(rec_path))
+    if not (folder / artifacts.SELECT_NPZ).exists():
+        return None
+    rec = pipeline.shared_recording(rec_path, cfg)
+    arrays = artifacts.read_npz(folder / artifacts.SELECT_NPZ, artifacts.SELECT_SCHEMA)
+    masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
+    said = _said_ns(rec, folder, len(masks)) if cfg.detect.said_prior > 0 else None
+    return rec, grasp_release_steps(rec, arrays, masks, cfg, said)[0]
 
 
 def one(cfg_over: tuple[str, ...], rec_path: Path, runs: Path) -> list[Outcome]:
     """Every step's outcome (one, on a recording of one manipulation), as ``foa eval`` scores them."""
-    cfg = every_point(load_config(None, cfg_over))
     truth = truth_of(rec_path)
     assert truth is not None
     name = recording_name(rec_path)
-    folder = artifacts.stage_dir(runs, name)
-    if not (folder / artifacts.SELECT_NPZ).exists():
+    found = detect_alone(cfg_over, rec_path, runs)
+    if found is None:
         return step_outcomes(name, truth, "verbal-foa", [], "no select.npz")
-    rec = pipeline.shared_recording(rec_path, cfg)
-    arrays = artifacts.read_npz(folder / artifacts.SELECT_NPZ, artifacts.SELECT_SCHEMA)
-    masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
-    said = _said_ns(rec, folder, len(masks)) if cfg.detect.said_prior > 0 else None  # as foa detect weighs them
-    results, _, _ = grasp_release_steps(rec, arrays, masks, cfg, said)
+    rec, results = found
     return step_outcomes(name, truth, "verbal-foa", [(Event.of(rec, r.grasp).to_doc() if r.grasp else None,
                                                        Event.of(rec, r.release).to_doc() if r.release else None) for r in results])
 

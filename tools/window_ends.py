@@ -18,27 +18,20 @@ from pathlib import Path
 from typing import Optional
 
 import numpy as np
+from detect_only import detect_alone  # tools/, beside this script
 
-from foa_cli import artifacts, pipeline
-from foa_cli.config import load_config
 from foa_cli.eval.outcome import truth_of
-from foa_cli.eval.runner import every_point
-from foa_cli.recording.files import find_recordings, recording_name
-from foa_cli.stages.detect.stage import grasp_release_steps
+from foa_cli.recording.files import find_recordings
 
 Row = tuple[str, str, float, float, float, float]  # kind, variant, error, window start and end errors, length
 
 
 def one(over: tuple[str, ...], rec_path: Path, runs: Path) -> list[Row]:
-    cfg = every_point(load_config(None, over))
     truth = truth_of(rec_path)
-    folder = artifacts.stage_dir(runs, recording_name(rec_path))
-    if truth is None or not (folder / artifacts.SELECT_NPZ).exists():
+    found = detect_alone(over, rec_path, runs) if truth is not None else None
+    if truth is None or found is None:
         return []
-    rec = pipeline.shared_recording(rec_path, cfg)
-    arrays = artifacts.read_npz(folder / artifacts.SELECT_NPZ, artifacts.SELECT_SCHEMA)
-    masks = arrays["step_mask"] if "step_mask" in arrays else arrays["target_mask"][None, :]
-    result = grasp_release_steps(rec, arrays, masks, cfg)[0][0]
+    result = found[1][0]
     kin = truth.get("kinematics") or {}
     variant = f"{kin.get('contact', '?')} {kin.get('skeleton_hz', 0):.0f} Hz"
     start = int(truth["start_ns"])

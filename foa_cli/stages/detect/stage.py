@@ -19,6 +19,7 @@ from foa_cli.stages.detect.events import (
     DEFINITION,
     Candidate,
     GraspRelease,
+    Scored,
     candidates,
     choose_sequence,
     events,
@@ -250,13 +251,14 @@ def grasp_release_steps(rec: Recording, arrays: dict[str, Any], masks: NDArray[n
     return choose_sequence([c for _, c in per_step], cfg.detect, said_ns), loc, tips
 
 
-def _out_of_view(rec: Recording, arrays: dict[str, Any], mask: NDArray[np.bool_], result: GraspRelease, name: str,
-                 lacking: str, cfg: Config) -> str:
+def _out_of_view(rec: Recording, arrays: dict[str, Any], mask: NDArray[np.bool_], grasps: list[Scored],
+                 releases: list[Scored], name: str, lacking: str, cfg: Config) -> str:
     """Why the camera could not show the missing event, where the target's detections say, in parentheses ("" where
     they do not): no grasp, and the target seen in fewer than ``existence_threshold`` of the frames before its
     best-evidenced release (it stood out of view: behind the demonstrator or another object); no release, and
     seen that seldom after its best-evidenced grasp (put down out of view: an object at rest stays seen). A
-    share of the frames, so that a stray detection far off does not make it seen."""
+    share of the frames, so that a stray detection far off does not make it seen. ``grasps``, ``releases``: the
+    step's events (:func:`events`)."""
     frames = arrays["frame_stamp_ns"]
     seen = np.isin(frames, arrays["stamp_ns"][mask])
     notes = []
@@ -265,7 +267,6 @@ def _out_of_view(rec: Recording, arrays: dict[str, Any], mask: NDArray[np.bool_]
         n = int(where.sum())
         return f"{int(seen[where].sum())} of the {n} frames" if n and seen[where].mean() < cfg.detect.existence_threshold else None
 
-    grasps, releases = events(result.candidates, cfg.detect)
     if "grasp" in lacking and releases:
         put = max(releases, key=lambda e: e[1])[0].contact_start_ns  # the best-evidenced release
         if k := rarely(frames < put):
@@ -295,7 +296,7 @@ def _step_events(rec: Recording, selected: Selected, results: list[GraspRelease]
                 lacking = " and ".join(n for n, e in (("grasp", grasps or result.grasp), ("release", releases or result.release)) if not e) \
                     or "grasp and release of one hand in order"
                 missing = f"no {lacking} among {len(result.candidates)} candidates" + _out_of_view(
-                    rec, arrays, masks[k], result, obj.name, lacking, cfg)
+                    rec, arrays, masks[k], grasps, releases, obj.name, lacking, cfg)
         out.append(StepEvents(obj, Event.of(rec, result.grasp) if result.grasp else None,
                               Event.of(rec, result.release) if result.release else None, missing))
     return tuple(out)

@@ -443,8 +443,8 @@ def analyse(text: str, tokens: list[Token], names: dict[int, str], kb: ParseConf
         if resolved is not None and obj is not None and obj.lower not in _REFERRING and obj.lemma != "one":
             history.append((resolved, obj, _refine(kb, kb.verbs.get(v.lemma, ""), resolved.name)))
         kind = kb.verbs.get(v.lemma) or ("pick-place" if caused_motion and resolved is not None and _caused_motion(tree, kb, v) else None)
-        when = _when(tree, v)
         if kind is not None:
+            when = _when(tree, v)
             said.append(v.lemma)
             order.append(when)
             tasks.append(TaskCandidate(v.lemma, resolved, _refine(kb, kind, resolved.name if resolved else None)))
