@@ -297,7 +297,8 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
         start = target.centre
         # (clear of where a moved distractor was put, too)
         table = area or ON_TABLE  # a pick-place's area is the table's (with --photos, without its edges)
-        dest = placed_visibly(rng, objects, table.lo, table.hi, 0.32, camera_x, taken, wider=table.wider)
+        # Hiding none of the objects that later steps take up (one behind the target would be seen in no frame).
+        dest = placed_visibly(rng, objects, table.lo, table.hi, 0.32, camera_x, taken, hiding=not later, wider=table.wider)
         dest_centre = dest + target.centre - np.array([target.position[0], target.position[1], TABLE_Z])
         carry.key(t, start)
         lift = float(rng.uniform(0.12, 0.2))

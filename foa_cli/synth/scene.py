@@ -197,7 +197,10 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
     camera (and, with ``hiding`` False, that hides none of them).
 
     A recording whose target cannot be seen tests nothing (the paper left such
-    recordings out). On a crowded table, without a spot that satisfies both:
+    recordings out). With ``hiding`` False, a spot in ``wider`` that hides
+    nothing comes before one in the usual place that hides another object (a
+    later step's object behind it would be seen in none of the frames). On a
+    crowded table, without a spot that satisfies both:
     the visible spot farthest from the others, when that leaves ``ROOM_M``
     (objects never stand in one another, and a move is never one of a few
     cm, which is no move); else the same in ``wider`` (more of the table, where
@@ -213,25 +216,35 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
         visible = np.array([not any(_in_front(q, p, camera_x) for q in held) and not (blocked and blocked(p)) for p in spots])
         return spots, clear, visible
 
+    def unhiding(spots: Array, clear: Array, visible: NDArray[np.bool_]) -> Optional[Array]:
+        """At the gap, in view, and hiding nothing (asked with ``hiding`` False)."""
+        hides = np.array([any(_in_front(p, q, camera_x) for q in held) for p in spots])
+        tier = visible & (clear >= gap) & ~hides
+        return spots[int(np.flatnonzero(tier)[0])] if tier.any() else None
+
     def in_view(spots: Array, clear: Array, visible: NDArray[np.bool_]) -> Optional[Array]:
-        """At the gap and in view (hiding nothing, asked with ``hiding`` False, first); the farthest in view with room."""
-        tiers = [visible & (clear >= gap)]
-        if not hiding:
-            hides = np.array([any(_in_front(p, q, camera_x) for q in held) for p in spots])
-            tiers.insert(0, tiers[0] & ~hides)
+        """At the gap and in view; the farthest in view with room."""
         farthest = float(clear[visible].max()) if visible.any() else -np.inf
-        tiers.append(visible & (clear == farthest) & (farthest >= min(ROOM_M, gap)))
-        for tier in tiers:
+        for tier in (visible & (clear >= gap), visible & (clear == farthest) & (farthest >= min(ROOM_M, gap))):
             if tier.any():
                 chosen: Array = spots[int(np.flatnonzero(tier)[0])]
                 return chosen
         return None
 
-    spots, clear, visible = look(lo, hi)
-    if (found := in_view(spots, clear, visible)) is not None:
+    near = look(lo, hi)
+    far = None
+    if not hiding:  # a spot that hides nothing, in the usual place or the wider one, before one that hides another
+        if (found := unhiding(*near)) is not None:
+            return found
+        if wider is not None:
+            far = look(*wider)
+            if (found := unhiding(*far)) is not None:
+                return found
+    if (found := in_view(*near)) is not None:
         return found
-    if wider is not None and (found := in_view(*look(*wider))) is not None:
+    if wider is not None and (found := in_view(*(far or look(*wider)))) is not None:
         return found
+    spots, clear, _ = near
     if (clear >= gap).any():  # at the gap, hidden in part
         hidden: Array = spots[int(np.flatnonzero(clear >= gap)[0])]
         return hidden
