@@ -75,6 +75,9 @@ def test_a_shorter_name_may_say_the_same_object() -> None:
     # messages joined without stops: "after that" is "then", not a clause's "after"
     ("Now I open the microwave After that I take the orange And place it on the other side.",
      [("rotate-linkage", "microwave"), ("pick-place", "orange")]),
+    # ... a verb with a subject of its own starts a clause: its object is its own ("take"'s mug), not the fridge
+    ("Now I open the fridge After that I take the red mug Put it down here. Then pick up the magenta cup.",
+     [("rotate-linkage", "fridge"), ("pick-place", "mug"), ("pick-place", "cup")]),
     ("Put the apple in the basket, then do the same with the banana.", [("pick-place", "apple"), ("pick-place", "banana")]),
     ("Move the green bottle to the left and then the blue bottle to the right.",
      [("pick-place", "bottle"), ("pick-place", "bottle")]),  # the verb left out, the place said

@@ -296,7 +296,10 @@ def _object(tree: Tree, kb: ParseConfig, v: Token) -> Optional[Token]:
     nouns = [c for c in tree.children(v, "conj") if c.upos in ("NOUN", "PROPN") and c.i > v.i]
     if nouns:
         return nouns[0]
-    if v.dep == "conj" and v.head >= 0 and tree.tokens[v.head].upos == "VERB":
+    # A coordinated verb shares its head's object ("open the drawer and close"), not when it has a subject of its
+    # own: a clause of its own ("I open the fridge after that I take the red mug put it down", a transcript
+    # without full stops), whose object is its own clause's noun, below.
+    if v.dep == "conj" and v.head >= 0 and tree.tokens[v.head].upos == "VERB" and not tree.children(v, "nsubj"):
         inherited = tree.children(tree.tokens[v.head], "obj")
         if inherited and inherited[0].i < v.i:
             return inherited[0]
