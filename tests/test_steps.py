@@ -78,6 +78,8 @@ def test_a_shorter_name_may_say_the_same_object() -> None:
     # ... a verb with a subject of its own starts a clause: its object is its own ("take"'s mug), not the fridge
     ("Now I open the fridge After that I take the red mug Put it down here. Then pick up the magenta cup.",
      [("rotate-linkage", "fridge"), ("pick-place", "mug"), ("pick-place", "cup")]),
+    ("Open the fridge. Then pick up the red mug Put it down here.",  # red/PROPN amod mug, the mug Put's subject
+     [("rotate-linkage", "fridge"), ("pick-place", "mug")]),
     ("Put the apple in the basket, then do the same with the banana.", [("pick-place", "apple"), ("pick-place", "banana")]),
     ("Move the green bottle to the left and then the blue bottle to the right.",
      [("pick-place", "bottle"), ("pick-place", "bottle")]),  # the verb left out, the place said

@@ -314,7 +314,9 @@ def _object(tree: Tree, kb: ParseConfig, v: Token) -> Optional[Token]:
 
 
 def _head_of_phrase(tree: Tree, t: Token) -> Token:
-    while t.dep == "compound" and t.head >= 0 and tree.tokens[t.head].upos in ("NOUN", "PROPN"):
+    """The noun that a noun modifies: "kitchen" of "the kitchen counter", and "red" of "the red mug" where the
+    tagger read the colour as a proper noun (red/PROPN amod mug)."""
+    while t.dep in ("compound", "amod") and t.head >= 0 and tree.tokens[t.head].upos in ("NOUN", "PROPN"):
         t = tree.tokens[t.head]
     return t
 
