@@ -93,6 +93,25 @@ def test_where_the_usual_place_is_full_a_thing_is_put_where_the_camera_sees_it(s
         assert int((buf.ident == m.obj.ident).sum()) >= 60, (m.obj.class_id, m.carry.points[-1])
 
 
+@pytest.mark.parametrize("scenario,condition,seed", [("open", "both", 50001507), ("pick-place", "spatial", 50001510),
+                                                      ("pick-place", "both", 50101509)])
+def test_an_object_a_later_step_takes_is_in_view_before_it_is_taken(scenario: str, condition: str, seed: int) -> None:
+    """Three steps (eval-data/steps-s0 and -s1): an orange stood behind a bottle added in front of it, twice, and an
+    apple behind the first step's destination; those steps were "not found" (seen in 0 of the frames before they
+    were put down). Rendered half a second before each said object's grasp, every one shows as many pixels as the
+    recorded detector needs (record._detections: 60)."""
+    d = demo.build(scenario, condition, seed, steps=3)
+    r = record.rig(320, 180)
+    cam = Camera(320, 180, r["k"], r["d"], r["world_T_base"] @ r["base_T_rgb"])
+    said = [(m.obj, m.grasp_t) for m in d.moves if m.said] + ([(d.target, d.grasp_t)] if d.target is not None else [])
+    assert len(said) == 2 + (d.target is not None)
+    for obj, grasp_t in said:
+        buf = empty_buffers(cam)
+        for prim in record.static_scene(d) + record.dynamic_prims(d, grasp_t - 0.5):
+            draw(cam, buf, prim)
+        assert int((buf.ident == obj.ident).sum()) >= 60, (obj.class_id, obj.position)
+
+
 def test_on_a_crowded_table_objects_never_stand_in_one_another_and_every_move_is_one() -> None:
     """Three steps and clutter beside an appliance leave little free table: the synthesizer had then put an added
     object 7.6 cm from another (a bottle against an apple: 3.5 and 4 cm radii) and "moved" a bottle 6 mm, steps that no one could see."""

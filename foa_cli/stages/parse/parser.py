@@ -314,8 +314,8 @@ def _object(tree: Tree, kb: ParseConfig, v: Token) -> Optional[Token]:
 
 
 def _head_of_phrase(tree: Tree, t: Token) -> Token:
-    """The noun that a noun modifies: "kitchen" of "the kitchen counter", and "red" of "the red mug" where the
-    tagger read the colour as a proper noun (red/PROPN amod mug)."""
+    """The head of the phrase that noun ``t`` modifies: "counter" for "kitchen" in "the kitchen counter", and "mug"
+    for "red" in "the red mug", where the tagger read the colour as a proper noun (red/PROPN amod mug)."""
     while t.dep in ("compound", "amod") and t.head >= 0 and tree.tokens[t.head].upos in ("NOUN", "PROPN"):
         t = tree.tokens[t.head]
     return t
