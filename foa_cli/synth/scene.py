@@ -242,7 +242,7 @@ def placed_visibly(rng: np.random.Generator, objects: list[SceneObject], lo: Arr
                 return found
     if (found := in_view(*near)) is not None:
         return found
-    if wider is not None and (found := in_view(*(far or look(*wider)))) is not None:
+    if wider is not None and (found := in_view(*(far if far is not None else look(*wider)))) is not None:
         return found
     spots, clear, _ = near
     if (clear >= gap).any():  # at the gap, hidden in part
