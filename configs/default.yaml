@@ -252,6 +252,11 @@ detect:
   # window: always the middle; stillness: always the approach's end.
   contact: surface             # (str) surface | window | stillness
   surface_ray_m: 0.015         # (float) surface points this near the camera's line of sight through the tip say whether it is inside
+  # Where the tip rests inside a round target, how much of that depth is the fingers' closing travel past first touch
+  # and how much the tracker's hand tip sitting off the fingertip, the recording cannot tell. Contact begins where the
+  # tip was this share of its resting depth inside (0: where it crossed the surface itself; 0.3 and 0.5 took the
+  # at-rest hands' grasps nearer and the decelerating ones' farther, and the median error up: see the README).
+  surface_depth_share: 0.0     # (float)
   surface_window_s: 1.5        # (float) the crossing is looked for this far from the hold
   hold_s: 0.15                 # (float) the hold: this far either side of the stillest moment near Eq. 1's T_i
   closure_m: 0.015             # (float) how much farther from the surface than in the hold the fingertip is when it first touches (the fingers' closing travel)

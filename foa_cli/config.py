@@ -185,6 +185,7 @@ class DetectConfig:
     smooth_samples: int
     contact: str
     surface_ray_m: float
+    surface_depth_share: float
     surface_window_s: float
     hold_s: float
     closure_m: float
@@ -377,6 +378,7 @@ def _check_ranges(cfg: Config) -> None:
     bounded["recording.hands_min_confidence"] = rec.hands_min_confidence
     bounded["recording.hands_pose_min_visibility"] = rec.hands_pose_min_visibility
     bounded["detect.window_at"] = cfg.detect.window_at
+    bounded["detect.surface_depth_share"] = cfg.detect.surface_depth_share
     bounded["select.measure.look.near_score"] = cfg.select.measure.look.near_score
     bounded["select.measure.look.coarse_share"] = cfg.select.measure.look.coarse_share
     for key, number in bounded.items():

@@ -310,6 +310,20 @@ def test_the_grasp_is_found_at_contact_not_where_the_deceleration_ends(cfg: Conf
     assert late is not None and late.event_ns / S - touch >= 0.18
 
 
+def test_a_share_of_the_resting_depth_takes_contact_where_the_tip_was_that_deep(cfg: Config) -> None:
+    """detect.surface_depth_share: contact where the tip was that share of its resting depth inside the surface,
+    later than its crossing of the surface itself (the default) and before the hand comes to rest."""
+    loc, frames, hand_t, hands, touch, rest = _reach_scene(overshoot=0.04)
+    at = {}
+    for share in (0.0, 0.5):
+        over = dataclasses.replace(cfg.detect, surface_depth_share=share)
+        grasp = choose(candidates(loc, frames, hand_t, hands, over, cfg.select.shape), over).grasp
+        assert grasp is not None and grasp.rule == "surface"
+        at[share] = grasp.event_ns / S
+    assert at[0.0] == pytest.approx(touch, abs=0.05)
+    assert at[0.0] + 0.04 <= at[0.5] < rest  # 2 cm deep of 4: the reach covers its last 4 cm in 0.27 s
+
+
 def test_a_tip_that_jitters_out_of_the_surface_in_its_hold_was_in_contact_from_its_crossing(cfg: Config) -> None:
     """A tracker's jitter takes a tip that rests a centimetre or two inside the surface out of it and back for a
     few samples. The stay inside goes on across that (up to dwell_gap_s): the grasp is where the tip first crossed

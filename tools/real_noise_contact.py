@@ -8,7 +8,7 @@ direction plus a stretch of real residuals: a hand tip's deviation from its loca
 shared/fixtures/real/kinect-v2-skeleton/, samples the real tracker marked inferred included, taken at 30 Hz
 or every other one for 15 Hz. The kinematics are ours; the noise is not.
 
-    python tools/real_noise_contact.py [DIR] [--trials N] [--seed S]
+    python tools/real_noise_contact.py [DIR] [--trials N] [--seed S] [--rule surface ...] [--set detect.KEY=VALUE ...]
 
 Prints, per overshoot and rule (detect.contact), the grasp's median absolute error and the share within
 0.1 and 0.2 s of the true first touch.
@@ -78,15 +78,18 @@ def main() -> None:
     ap.add_argument("folder", nargs="?", type=Path, default=ROOT.parent / "shared/fixtures/real/kinect-v2-skeleton")
     ap.add_argument("--trials", type=int, default=100)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--rule", action="append", choices=["window", "surface", "stillness"], dest="rules",
+                    help="the rules (detect.contact) to run; all three unless given")
+    ap.add_argument("--set", action="append", default=[], dest="overrides", help="a config override, KEY=VALUE")
     args = ap.parse_args()
     noise = residuals(args.folder)
     if not noise:
         raise SystemExit(f"{args.folder}: no Kinect v2 skeleton CSVs here; pass the folder that holds "
                          "shared/fixtures/real/kinect-v2-skeleton's files")
-    cfg = load_config()
+    cfg = load_config(None, tuple(args.overrides))
     print("| overshoot | rule | n | found | grasp med abs (s) | <=0.1 s | <=0.2 s |\n|---|---|---|---|---|---|---|")
     for overshoot in (0.0, 0.01, 0.02, 0.03, 0.04):
-        for rule in ("window", "surface", "stillness"):
+        for rule in args.rules or ("window", "surface", "stillness"):
             rng = np.random.default_rng([args.seed, int(overshoot * 1000)])
             detect = dataclasses.replace(cfg.detect, contact=rule)
             errs = []

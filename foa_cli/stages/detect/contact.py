@@ -251,7 +251,8 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
     """When the tip met a round target's surface before the hold at ``still`` (grasp), or left it after (release).
 
     A tip that rests inside the surface (the fingers closed on past first
-    touch) met it where it crossed it (its stay inside lasting across
+    touch) met it where it crossed it (``surface_depth_share`` of its resting
+    depth inside, 0 by default: the surface itself; its stay inside lasting across
     excursions out of at most ``dwell_gap_s``); one that rests on or outside it
     (the tracker's hand tip sits off the fingertip) touched it as the hand
     stopped: ``approach``, the approach's end (or the departure's start).
@@ -275,27 +276,29 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
     span = np.flatnonzero(np.abs(secs - secs[still]) <= cfg.surface_window_s)
     s = np.full(len(secs), np.nan)
     s[span] = median_filter(shape.signed_distance(tips[span]), cfg.smooth_samples)
-    if float(np.nanmedian(s[hold])) >= 0:
+    rest = float(np.nanmedian(s[hold]))
+    if rest >= 0:
         return approach, shape
+    deep = cfg.surface_depth_share * rest  # 0: the surface itself
     step = -1 if grasp else 1
-    k = still if s[still] <= 0 else int(np.flatnonzero(hold)[np.nanargmin(s[hold])])
+    k = still if s[still] <= deep else int(np.flatnonzero(hold)[np.nanargmin(s[hold])])
     # Back (on, for the release) through the tip's stay inside, across excursions out of it of at most dwell_gap_s: a
     # tracker's jitter takes a tip that rests just inside the surface out and back in, and that is no crossing.
     gap = gap_samples(secs, cfg)
     while True:
-        while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= 0:
+        while 0 <= k + step < len(s) and np.isfinite(s[k + step]) and s[k + step] <= deep:
             k += step
         ahead = k + step * np.arange(1, gap + 2)
         ahead = ahead[(ahead >= 0) & (ahead < len(s))]
         known = np.cumprod(np.isfinite(s[ahead])).astype(bool)  # up to the first unknown tip
-        back = ahead[known & (s[ahead] <= 0)]
+        back = ahead[known & (s[ahead] <= deep)]
         if not len(back):
             break
         k = int(back[0])
     j = k + step
     if not (0 <= j < len(s)) or not np.isfinite(s[j]):
         return approach, shape
-    a = s[j] / max(s[j] - s[k], 1e-9)  # the crossing of the surface between the last sample out and the first in
+    a = (s[j] - deep) / max(s[j] - s[k], 1e-9)  # the crossing between the last sample out and the first in
     crossed = float(secs[j] + a * (secs[k] - secs[j]))
     # Contact begins no later than the hand's rest, and ends no earlier than its departure.
     if grasp:

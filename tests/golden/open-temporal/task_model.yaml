@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: ca616c2039f79ee2
+inputs_sha256: b48ab7332dbefc3a
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 099f5a2ba13a5e05
+inputs_sha256: aff6fa089a3b45a2
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 4e66c3835b17c6ee
+inputs_sha256: 38bc59901bca42ba
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world

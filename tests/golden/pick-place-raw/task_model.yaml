@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: f7c3c7b790d31eef
+inputs_sha256: 7e7e552a5811c3f2
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world

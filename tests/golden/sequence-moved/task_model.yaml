@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 4cfa0a11d2e8aa28
+inputs_sha256: 41a4bf4888b7a856
 recording: sequence-moved
 instruction: Okay, so I take the red apple and put it on the other side. Then pick up the orange Put it down here.
 frame: world
