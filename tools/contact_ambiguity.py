@@ -10,9 +10,9 @@ fingertip meets the surface. The rule: if the tracked tip rests inside the surfa
 ``share`` of its resting depth inside (0: where it crossed the surface), cut to 0.3 s before the rest
 (detect.closure_max_s); else the rest. Prints, per variant, the share of grasps within 0.2 s and the median error.
 
-An at-rest hand whose tip sits 1.6 cm or more into the object along the approach rests as deep as a decelerating
-hand that closed its fingers 2 cm past first touch; the two have the same deceleration, so no rule on the tip's
-path tells them apart. This is the model's bound on what the rule gets right, before any noise.
+An at-rest hand whose tip sits a centimetre or two into the object along the approach rests as deep as a
+decelerating hand whose fingers closed that far past first touch; the two have the same deceleration, so no rule
+on the tip's path tells them apart. This is what the rule gets right in the model, before any noise.
 """
 
 from __future__ import annotations
