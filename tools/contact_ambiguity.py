@@ -3,7 +3,8 @@ synthesizer's own draws (foa_cli/synth/motion.py's Kinematics): no tracker jitte
 
     python tools/contact_ambiguity.py [--n 20000] [--seed 0] [--share 0 0.3 0.5]
 
-Each trial is one grasp along the approach's line: a minimum-jerk reach of 25-60 cm over 1.0-1.4 s that ends at
+Each trial is one grasp along the approach's line: a minimum-jerk reach over 1.0-1.4 s (as the synthesizer draws
+it) and of 25-60 cm (about the synthesizer's, from the hand's rest to the table, which it does not draw) that ends at
 the surface (at-rest) or 1-4 cm past it (decelerating, the fingers closing), with the tracker's hand tip 0.5-2.5 cm
 off the fingertip in a random direction (its component along the approach counts). The truth is where the true
 fingertip meets the surface. The rule: if the tracked tip rests inside the surface, contact is where it was
