@@ -8,8 +8,8 @@ it) and of 25-60 cm (about the synthesizer's, from the hand's rest to the table,
 the surface (at-rest) or 1-4 cm past it (decelerating, the fingers closing), with the tracker's hand tip 0.5-2.5 cm
 off the fingertip in a random direction (its component along the approach counts). The truth is where the true
 fingertip meets the surface. The rule: if the tracked tip rests inside the surface, contact is where it was
-``share`` of its resting depth inside (0: where it crossed the surface), cut to 0.3 s before the rest
-(detect.closure_max_s); else the rest. Prints, per variant, the share of grasps within 0.2 s and the median error.
+``share`` of its resting depth inside (0: where it crossed the surface), cut to detect.closure_max_s (0.3 s)
+before the rest; else the rest. Prints, per variant, the share of grasps within 0.2 s and the median error.
 
 An at-rest hand whose tip sits a centimetre or two into the object along the approach rests as deep as a
 decelerating hand whose fingers closed that far past first touch; the two have the same deceleration, so no rule
@@ -22,6 +22,7 @@ import argparse
 
 import numpy as np
 
+from foa_cli.config import load_config
 from foa_cli.geometry import Array, min_jerk
 
 
@@ -40,7 +41,8 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=20000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--share", type=float, nargs="+", default=[0.0, 0.3, 0.5])
-    ap.add_argument("--closure-max", type=float, default=0.3)
+    ap.add_argument("--closure-max", type=float, default=load_config().detect.closure_max_s,
+                    help="the crossing is cut to this before the rest (default: detect.closure_max_s)")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     n = args.n
@@ -52,9 +54,9 @@ def main() -> None:
     along = direction[:, 0] * rng.uniform(0.005, 0.025, n)  # the tip's offset along the approach (+: deeper)
     rest_depth = over + along
     truth = time_before_rest(over, length, duration)  # 0 for an at-rest hand
+    inside = rest_depth > 0
     print(f"{n} grasps, seed {args.seed} (noiseless model of our synthesizer's draws)")
     for share in args.share:
-        inside = rest_depth > 0
         found = np.where(inside, time_before_rest((1.0 - share) * np.maximum(rest_depth, 0.0), length, duration), 0.0)
         found = np.minimum(found, args.closure_max)
         err = np.abs(found - truth)
