@@ -28,6 +28,23 @@ def test_a_turned_appliance_swings_its_handle_about_the_hinge() -> None:
     assert rot @ np.array([0, 1.0, 0]) == pytest.approx(turned.rot @ np.array([0, 1.0, 0]))  # the closed door faces as the box
 
 
+@pytest.mark.parametrize("condition, seed", [("clean", 3), ("spatial", 8), ("moved", 1)])
+def test_a_hand_that_opens_a_door_moves_with_its_handle_and_stops_only_when_the_door_does(condition: str, seed: int) -> None:
+    # The hand holds the handle through the swing: its tip keeps its distance to the handle, and its speed rises and
+    # falls once, as the door's does (keyed at points of the arc, it had stopped eight times on the way).
+    d = demo.build("open", condition, seed)
+    side = next(s for s, tr in d.hands.items() if any(p is not None for p in tr.paths))
+    start, end = d.carry.times[0], d.carry.times[-1]
+    ts = np.linspace(start, end, 200)
+    tips = np.stack([d.hands[side].at(t) for t in ts])
+    gaps = np.array([d.surface_distance(p, t) for p, t in zip(tips, ts)])
+    assert np.ptp(gaps) < 1e-6
+    speed = np.linalg.norm(np.diff(tips, axis=0), axis=1)
+    peak = int(np.argmax(speed))
+    assert np.all(np.diff(speed[:peak]) >= -1e-9) and np.all(np.diff(speed[peak:]) <= 1e-9)
+    assert d.grasp_t < start < end < d.release_t
+
+
 def _first_colour(d: demo.Demo, opts: record.SynthOptions) -> np.ndarray:
     r = record.rig(opts.width, opts.height, record.view_of(d.scenario, opts.photos))
     for _, topic, _, msg in record._camera_stream(d, opts, r, 0):

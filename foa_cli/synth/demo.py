@@ -307,14 +307,17 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
         main.key(t, dest_centre + grip - start, arc=lift)
     elif appliance is not None:
         carry.key(t, np.zeros(3))
-        t0 = t
         t += rng.uniform(1.4, 2.0)
         carry.key(t, np.array([appliance.max_angle, 0, 0]))
         hold = grip - appliance.handle(0.0)
-        for s in np.linspace(0, 1, 9)[1:]:
-            ts = t0 + s * (t - t0)
-            angle = float(carry.at(ts)[0])
-            main.key(ts, appliance.handle(angle) + rotation_about(np.array([0, 0, 1.0]), angle) @ hold)
+
+        def held(ts: float, door: Appliance = appliance, swing: Track = carry, grip_at: Array = hold) -> Array:
+            """The hand on the handle as the door swings: it moves with the handle, never stopping on the way."""
+            angle = float(swing.at(ts)[0])
+            at: Array = door.handle(angle) + rotation_about(np.array([0, 0, 1.0]), angle) @ grip_at
+            return at
+
+        main.key(t, held(t), path=held)
     rest_t = t
     t += kin.release_pause_s  # the hand opens after the object comes to rest
     main.key(t, main.points[-1])

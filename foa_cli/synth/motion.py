@@ -5,7 +5,9 @@ Times are seconds; positions metres in ``world`` (z up).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 
@@ -50,17 +52,21 @@ class Track:
     """A piecewise min-jerk path through keyframes (time s, position m).
 
     A segment may arc: it rises ``arc`` metres at its middle, as a hand that
-    reaches over a table does, without stopping on the way.
+    reaches over a table does, without stopping on the way. Or it may follow
+    a path (position at time t), as a hand that holds a door's handle moves
+    with the handle: the path must meet the segment's keyframes at its ends.
     """
 
     times: list[float] = field(default_factory=list)
     points: list[Array] = field(default_factory=list)
     arcs: list[float] = field(default_factory=list)
+    paths: list[Optional[Callable[[float], Array]]] = field(default_factory=list)
 
-    def key(self, t: float, p: Array, arc: float = 0.0) -> None:
+    def key(self, t: float, p: Array, arc: float = 0.0, path: Optional[Callable[[float], Array]] = None) -> None:
         self.times.append(float(t))
         self.points.append(np.asarray(p, dtype=np.float64))
         self.arcs.append(float(arc))
+        self.paths.append(path)
 
     def at(self, t: float) -> Array:
         ts = self.times
@@ -69,6 +75,9 @@ class Track:
         if t >= ts[-1]:
             return self.points[-1].copy()
         i = int(np.searchsorted(ts, t, side="right"))
+        follow = self.paths[i]
+        if follow is not None:
+            return np.asarray(follow(t), dtype=np.float64).copy()
         s = (t - ts[i - 1]) / max(ts[i] - ts[i - 1], 1e-9)
         a = float(min_jerk(np.array(s)))
         out = (1 - a) * self.points[i - 1] + a * self.points[i]
