@@ -463,3 +463,22 @@ def test_the_excursion_limit_in_samples_is_rounded_not_truncated(hz: float, samp
     stamps = np.round(np.arange(60) * 1e9 / hz).astype(np.int64)
     assert gap_samples((stamps - stamps[0]) / 1e9, dataclasses.replace(cfg, dwell_gap_s=0.2)) == samples
     assert gap_samples(np.zeros(5), cfg) == 0 and gap_samples(np.zeros(1), cfg) == 0  # no spacing: no excursion
+
+
+def test_a_hand_that_never_held_still_is_not_the_release(cfg: Config) -> None:
+    """In the image plane a hand mid-swing on a door's silhouette can seem to dwell: jitter makes a run of samples
+    near one spot, the existence changes across it, and it holds nearer the cell than the true release. It moved
+    more than the contact margin across its stillest moment, so it never held there."""
+    import dataclasses
+
+    loc, frames, hand_t, hands = _scene()
+    found = choose(candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect)
+    assert found.grasp is not None and found.release is not None
+    assert found.grasp.hold_motion_m < 0.01 and found.release.hold_motion_m < 0.01  # a hold, as a hand holds
+    grasp = dataclasses.replace(_cand("grasp", 2.0, 2.5), change=0.9, hold_distance_m=0.04)
+    swing = dataclasses.replace(_cand("release", 3.4, 3.6, pb=0.95), change=0.9, hold_distance_m=0.02,
+                                hold_motion_m=cfg.detect.contact_margin_m * 2)
+    held = dataclasses.replace(_cand("release", 4.0, 4.5, pb=0.6), change=0.5, hold_distance_m=0.15, hold_motion_m=0.002)
+    assert choose([grasp, swing, held], cfg.detect).release is held
+    still = dataclasses.replace(swing, hold_motion_m=0.002)
+    assert choose([grasp, still, held], cfg.detect).release is still

@@ -137,13 +137,13 @@ def _stillest(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: Dete
     hi = min(near[1] + 1, int(np.searchsorted(secs, secs[i] + cfg.still_search_s, side="right")))
     best, best_moved = i, np.inf
     for k in range(lo, hi):
-        moved = _motion(secs, tips, k, cfg) + 0.002 * abs(secs[k] - secs[i])
+        moved = hand_motion(secs, tips, k, cfg) + 0.002 * abs(secs[k] - secs[i])
         if moved < best_moved:
             best, best_moved = k, moved
     return best
 
 
-def _motion(secs: Array, tips: Array, k: int, cfg: DetectConfig) -> float:
+def hand_motion(secs: Array, tips: Array, k: int, cfg: DetectConfig) -> float:
     """How much the hand moves about sample ``k`` (m), as ``cfg.still_by`` measures it."""
     half = cfg.still_half_s
     if cfg.still_by == "spread":

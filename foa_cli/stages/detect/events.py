@@ -46,7 +46,7 @@ from numpy.typing import NDArray
 
 from foa_cli.config import DetectConfig, ShapeConfig
 from foa_cli.geometry import Array
-from foa_cli.stages.detect.contact import dwell, median_filter, near_run, surface_crossing, surface_reach
+from foa_cli.stages.detect.contact import dwell, hand_motion, median_filter, near_run, surface_crossing, surface_reach
 from foa_cli.stages.detect.locations import Locations
 
 HANDS = ("left", "right")
@@ -75,6 +75,7 @@ class Candidate:
     hold_distance_m: float = float("nan")  # the hand tip's distance to Obj_i where it held still (a passing hand holds farther off)
     change: float = 1.0  # the existence probability's change across the dwell (or visit), within one window of it (see credibility)
     where: str = "voxel"  # what the target's existence was measured in: a voxel, or a place (see places)
+    hold_motion_m: float = 0.0  # how far the hand moved across its stillest moment (still_by): a hand that passes never held
 
     @property
     def evidence(self) -> float:
@@ -414,7 +415,7 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
         change = near_before - near_after if kind == "grasp" else near_after - near_before
     return Candidate((voxel[0], voxel[1], voxel[2]), hand, t, start_ns, end_ns, float(d[i]), pb, pa, kind,
                      (float(obj[0]), float(obj[1]), float(obj[2])), len(dets), rule, span, centre, shape, float(d[still]),
-                     change)
+                     change, hold_motion_m=hand_motion(secs, pos, still, cfg))
 
 
 def _mean(prob: Array, weights: Array, where: NDArray[np.bool_]) -> float:
@@ -428,7 +429,11 @@ def credibility(c: Candidate, cfg: DetectConfig) -> float:
     the target it held still (nothing at ``max_hand_distance_m``, where Eq. 1 stops looking); and by the existence
     probability's change across the dwell, within one smoothing window of it (Eq. 1's before and after span the
     whole recording: a hand that lingers by a fridge seconds before it opens the door has them too); on the side
-    where the object is away, measured from where the hand left the place or came to it (``change_across: visit``)."""
+    where the object is away, measured from where the hand left the place or came to it (``change_across: visit``).
+    A hand that moved more than ``contact_margin_m`` across its stillest moment (``still_by``) never held still
+    there: it passed, and the candidate has none (in the image plane, a hand mid-swing on a door's silhouette)."""
+    if c.hold_motion_m > cfg.contact_margin_m:
+        return 0.0
     dwell_s = (c.contact_end_ns - c.contact_start_ns) / 1e9
     near = 1.0 if not np.isfinite(c.hold_distance_m) else max(0.0, 1.0 - c.hold_distance_m / cfg.max_hand_distance_m)
     return c.evidence * min(1.0, dwell_s / cfg.credible_dwell_s) * near * max(0.0, min(1.0, c.change))
