@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: b48ab7332dbefc3a
+inputs_sha256: e04fe83bd7df9727
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -36,13 +36,13 @@ tasks:
     - 0.8198
   circle:
     centre:
-    - 0.6646
-    - -0.8261
-    - 0.837
-    radius: 0.6206
+    - 0.6741
+    - -0.8166
+    - 0.8425
+    radius: 0.6094
     axis:
-    - -0.0646
-    - -0.0717
-    - 0.9953
-    angle: 1.2497
-    rms_m: 0.0105
+    - -0.0585
+    - -0.0661
+    - 0.9961
+    angle: 1.2762
+    rms_m: 0.0107

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: aff6fa089a3b45a2
+inputs_sha256: 1c48859f56df160e
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -13,8 +13,8 @@ tasks:
     attributes: {}
   hand: right
   grasp:
-    stamp_ns: 1760000004601980438
-    t: 4.60198
+    stamp_ns: 1760000004608647105
+    t: 4.608647
     location:
     - 14
     - -9
@@ -24,8 +24,8 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007216965184
-    t: 7.216965
+    stamp_ns: 1760000007214384249
+    t: 7.214384
     location:
     - 9
     - -6
@@ -36,13 +36,13 @@ tasks:
     - 0.9758
   circle:
     centre:
-    - 1.5173
-    - -1.5016
-    - 0.988
-    radius: 0.683
+    - 1.5258
+    - -1.4865
+    - 0.9896
+    radius: 0.6686
     axis:
-    - -0.0145
-    - -0.0202
-    - -0.9997
-    angle: 1.1006
-    rms_m: 0.0077
+    - -0.0165
+    - -0.0237
+    - -0.9996
+    angle: 1.1276
+    rms_m: 0.0083
