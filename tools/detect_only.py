@@ -67,6 +67,7 @@ def main() -> None:
     ap.add_argument("runs", type=Path)
     ap.add_argument("--set", action="append", default=[], dest="overrides")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--json", type=Path, help="also write every outcome here ({\"outcomes\": [...]}, as report.json has them)")
     args = ap.parse_args()
     from concurrent.futures import ProcessPoolExecutor
 
@@ -75,6 +76,11 @@ def main() -> None:
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         outs = [o for per in pool.map(one, [over] * len(recs), recs, [args.runs] * len(recs)) for o in per]
     firsts = [o for o in outs if o.step == 1]
+    if args.json:
+        import dataclasses
+        import json
+
+        args.json.write_text(json.dumps({"outcomes": [dataclasses.asdict(o) for o in outs]}, indent=1))
     print(markdown_table(summarise(firsts)))
     if any(o.steps > 1 for o in outs):
         rows = sequence_rows(outs)
