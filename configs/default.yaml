@@ -268,6 +268,7 @@ detect:
   # hold is not cut in two. At 0.03 a hold whose joint the tracker only inferred for a while was cut, and the
   # release found where the object came to rest, 0.2-0.6 s early (at 0.04, 5 more of the 1,200 steps of
   # make eval-steps SEED=0 and 1 had their release within 0.2 s; our synthesizer's data).
+  # A candidate whose hand moved more than this across its stillest moment (still_by) never held there: no credibility.
   contact_margin_m: 0.04       # (float) the hand's dwell lasts while it stays within this of its position at the closest approach ...
   dwell_gap_s: 0.2             # (float) ... across excursions at most this long (a tracker's inferred joint drifts off and back; a departure does not return); so does a tip's stay inside a round target's surface (contact: surface)
   onset: min-jerk              # (str) min-jerk: the approach ends where a minimum-jerk fit of its deceleration ends (and the departure begins where its fit begins); margin: the ends of the dwell
