@@ -321,13 +321,7 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     rest_t = t
     t += kin.release_pause_s  # the hand opens after the object comes to rest
     main.key(t, main.points[-1])
-    away = -u.copy()
-    away[2] = 0.0
-    away = away / max(float(np.linalg.norm(away)), 1e-9)
-    t += rng.uniform(0.4, 0.6)
-    main.key(t, main.points[-1] + 0.14 * away + np.array([0, 0, 0.12]))
-    t += rng.uniform(0.6, 0.9)
-    main.key(t, _rest(person, hand))
+    t = _retract(rng, main, t, _rest(person, hand))
     if target is not None:
         taken.append(carry.points[-1] * np.array([1, 1, 0]) + np.array([0, 0, TABLE_Z]))
     for obj in later or ():
@@ -365,6 +359,16 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     return demo
 
 
+def _retract(rng: np.random.Generator, track: Track, t: float, rest: Array) -> float:
+    """The hand, having let go, goes back to ``rest`` in one movement that lifts it over the table (1.0-1.5 s,
+    rising 6-12 cm at its middle); the time after. It does not stop on the way: a real hand that withdraws
+    passes through the points it withdraws by."""
+    lead, rest_s = float(rng.uniform(0.4, 0.6)), float(rng.uniform(0.6, 0.9))  # (the draws of the old two legs)
+    t += lead + rest_s
+    track.key(t, rest, arc=0.06 + 0.3 * (lead - 0.4))
+    return t
+
+
 def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: float, person: Array, hand: str,
                  obj: SceneObject, objects: list[SceneObject], area: Area, camera_x: float,
                  said: bool, taken: list[Array]) -> tuple[float, Move]:
@@ -390,11 +394,7 @@ def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: flo
     track.key(t, dest_centre + grip - obj.centre, arc=lift)
     t += float(rng.uniform(0.1, 0.6))
     track.key(t, track.points[-1])
-    away = -u
-    t += rng.uniform(0.4, 0.6)
-    track.key(t, track.points[-1] + 0.14 * away + np.array([0, 0, 0.12]))
-    t += rng.uniform(0.6, 0.9)
-    track.key(t, rest)
+    t = _retract(rng, track, t, rest)
     taken.append(dest)  # where it now stands: a later object is not put there
     return float(t), Move(obj, carry, hand, said)
 

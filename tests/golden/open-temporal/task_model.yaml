@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: e04fe83bd7df9727
+inputs_sha256: 482a7485ea3355ae
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -24,25 +24,25 @@ tasks:
     - -0.7413
     - 0.8182
   release:
-    stamp_ns: 1760000007599446880
-    t: 7.599447
+    stamp_ns: 1760000007611511392
+    t: 7.611511
     location:
     - 5
     - -2
     - 5
     position:
     - 0.7707
-    - -0.2447
-    - 0.8198
+    - -0.2439
+    - 0.816
   circle:
     centre:
-    - 0.6741
-    - -0.8166
-    - 0.8425
-    radius: 0.6094
+    - 0.6777
+    - -0.814
+    - 0.8414
+    radius: 0.6055
     axis:
-    - -0.0585
-    - -0.0661
-    - 0.9961
-    angle: 1.2762
-    rms_m: 0.0107
+    - -0.0605
+    - -0.0681
+    - 0.9958
+    angle: 1.2773
+    rms_m: 0.0106

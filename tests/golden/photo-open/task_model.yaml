@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 1c48859f56df160e
+inputs_sha256: 00f535820173f1d8
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -24,25 +24,25 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007214384249
-    t: 7.214384
+    stamp_ns: 1760000007322977288
+    t: 7.322977
     location:
     - 9
     - -6
     - 6
     position:
-    - 1.484
-    - -0.8346
-    - 0.9758
+    - 1.4842
+    - -0.8352
+    - 0.9759
   circle:
     centre:
-    - 1.5258
-    - -1.4865
-    - 0.9896
-    radius: 0.6686
+    - 1.5247
+    - -1.4878
+    - 0.9895
+    radius: 0.6701
     axis:
-    - -0.0165
-    - -0.0237
+    - -0.0166
+    - -0.0235
     - -0.9996
-    angle: 1.1276
-    rms_m: 0.0083
+    angle: 1.1577
+    rms_m: 0.0084

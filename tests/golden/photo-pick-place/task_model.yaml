@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 38bc59901bca42ba
+inputs_sha256: 89d746e8d5cba57c
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -25,14 +25,14 @@ tasks:
     - -0.0977
     - 0.8002
   release:
-    stamp_ns: 1760000004917540096
-    t: 4.91754
+    stamp_ns: 1760000004941478972
+    t: 4.941479
     location:
     - 5
     - 2
     - 5
     position:
-    - 0.783
+    - 0.7829
     - 0.4427
     - 0.8002
   waypoints:
@@ -78,6 +78,6 @@ tasks:
   - - 0.801
     - 0.4459
     - 0.8077
-  - - 0.8234
-    - 0.434
-    - 0.8228
+  - - 0.8122
+    - 0.4261
+    - 0.8107

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: f75c9d583e6aa5b9
+inputs_sha256: 282ac22cefab1541
 recording: pick-place-spatial
 instruction: Okay, so I take the red apple and put it on the other side.
 frame: world
@@ -26,8 +26,8 @@ tasks:
     - 0.1816
     - 0.7891
   release:
-    stamp_ns: 1760000005013000000
-    t: 5.013
+    stamp_ns: 1760000004903000000
+    t: 4.903
     location:
     - 5
     - 2
@@ -35,7 +35,7 @@ tasks:
     position:
     - 0.8811
     - 0.4463
-    - 0.7897
+    - 0.7896
   waypoints:
   - - 0.8837
     - 0.1759
@@ -58,6 +58,6 @@ tasks:
   - - 0.9147
     - 0.4345
     - 0.8126
-  - - 0.9524
-    - 0.4711
-    - 0.7936
+  - - 0.9241
+    - 0.4631
+    - 0.7987

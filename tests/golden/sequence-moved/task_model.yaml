@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 41a4bf4888b7a856
+inputs_sha256: 4242baab287cbf3d
 recording: sequence-moved
 instruction: Okay, so I take the red apple and put it on the other side. Then pick up the orange Put it down here.
 frame: world
@@ -26,8 +26,8 @@ tasks:
     - -0.1278
     - 0.7894
   release:
-    stamp_ns: 1760000009624434817
-    t: 9.624435
+    stamp_ns: 1760000009678391143
+    t: 9.678391
     location:
     - 4
     - -4
@@ -58,9 +58,9 @@ tasks:
   - - 0.6834
     - -0.5628
     - 0.8105
-  - - 0.7002
-    - -0.5847
-    - 0.8132
+  - - 0.6853
+    - -0.5746
+    - 0.8007
 - type: pick-place
   verbs:
   - pick
@@ -81,14 +81,14 @@ tasks:
     - 0.2823
     - 0.7923
   release:
-    stamp_ns: 1760000014868919057
-    t: 14.868919
+    stamp_ns: 1760000014954580251
+    t: 14.95458
     location:
     - 7
     - 1
     - 5
     position:
-    - 1.1083
+    - 1.1082
     - 0.2105
     - 0.7923
   waypoints:
@@ -113,6 +113,6 @@ tasks:
   - - 1.0957
     - 0.2144
     - 0.8145
-  - - 1.1092
-    - 0.2107
-    - 0.7979
+  - - 1.1167
+    - 0.1988
+    - 0.8192
