@@ -200,6 +200,7 @@ class DetectConfig:
     still_by: str
     dwell_seed_s: float
     dwell_end_s: float
+    departure_refits: int
     credible_dwell_s: float
     strong_share: float
     pair_overlap_s: float

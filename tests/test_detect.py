@@ -429,6 +429,29 @@ def test_the_departure_is_measured_from_where_the_hand_left_not_from_a_shift_wit
     assert early <= 4.0 - 0.15
 
 
+@pytest.mark.parametrize("hz", [15.0, 30.0])
+def test_a_withdrawal_that_starts_slowly_is_found_where_it_starts(hz: float, cfg: Config) -> None:
+    # The hand leaves in one long movement (45 cm in 1.3 s): it is still within the contact margin 0.25 s after it
+    # began, so the dwell's last samples are on the way. Measured from them, the departure seemed to begin
+    # 0.1-0.2 s late; measured again from before the start first found, it begins where it does.
+    from foa_cli.geometry import min_jerk
+    from foa_cli.stages.detect.contact import dwell
+
+    secs = np.arange(0, 7, 1 / hz)
+    hold = np.array([1.0, 0.0, 0.8])
+    reach = min_jerk(np.clip((secs - 1.0) / 1.1, 0, 1))[:, None]
+    leave = min_jerk(np.clip((secs - 3.5) / 1.3, 0, 1))[:, None]
+    tips = hold + (1 - reach) * np.array([0.4, 0.3, 0.1]) + leave * np.array([0.35, 0.2, 0.2])
+    tips += np.random.default_rng(5).normal(0, 0.002, tips.shape)
+    i = int(np.searchsorted(secs, 2.8))
+    _, end, _ = dwell(secs, tips, i, (0, len(secs) - 1), cfg.detect)
+    assert cfg.detect.departure_refits >= 1
+    assert end == pytest.approx(3.5, abs=0.06)
+    once = dataclasses.replace(cfg.detect, departure_refits=0)
+    _, late, _ = dwell(secs, tips, i, (0, len(secs) - 1), once)
+    assert late >= 3.5 + 0.08
+
+
 def test_under_a_videos_jitter_the_hold_is_found_where_the_hand_holds_not_where_it_still_moves(cfg: Config) -> None:
     """A hand tip that jitters by 1.5 cm an axis (a hand 8 px long in a plain video) ends a door's swing at 0.25 m/s and
     holds the handle for 1 s. Over +-0.15 s, the moving hand's spread is about its jitter, as the holding hand's is, so the

@@ -45,29 +45,37 @@ def test_a_hand_that_opens_a_door_moves_with_its_handle_and_stops_only_when_the_
     assert d.grasp_t < start < end < d.release_t
 
 
-@pytest.mark.parametrize("scenario, condition, seed, steps", [("pick-place", "clean", 2, 1), ("open", "spatial", 5, 1),
-                                                              ("pick-place", "moved", 4, 2)])
-def test_a_hand_that_lets_go_withdraws_in_one_movement(scenario: str, condition: str, seed: int, steps: int) -> None:
+@pytest.mark.parametrize("scenario, condition, steps", [("pick-place", "clean", 1), ("open", "spatial", 1),
+                                                        ("pick-place", "moved", 2)])
+def test_a_hand_that_lets_go_withdraws_in_one_movement(scenario: str, condition: str, steps: int) -> None:
     # After every release the hand goes back toward the body without stopping on the way: its speed rises and falls
     # once before it is next still (keyed through a point 14 cm back and 12 cm up, it had stopped there, 18 cm from
-    # what it let go: a dwell beside the object that no real withdrawal has).
-    d = demo.build(scenario, condition, seed, steps=steps)
-    events = [(d.hand, d.release_t)] + [(m.hand, m.release_t) for m in d.moves]
-    for hand, release in events:
-        track = d.hands[hand]
-        ts = np.arange(release, d.duration, 0.005)
-        tips = np.stack([track.at(t) for t in ts])
-        speed = np.linalg.norm(np.diff(tips, axis=0), axis=1) / 0.005
-        moving = np.flatnonzero(speed > 1e-3)
-        assert len(moving), "the hand never withdraws"
-        first = moving[0]
-        still = np.flatnonzero(speed[first:] <= 1e-3)
-        leg = speed[first:first + (still[0] if len(still) else len(speed) - first)]
-        peak = int(np.argmax(leg))
-        assert leg[peak] > 0.2
-        assert np.all(np.diff(leg[:peak]) >= -1e-9) and np.all(np.diff(leg[peak:]) <= 1e-9)
-        away = np.linalg.norm(tips[first + len(leg)] - tips[0])
-        assert away > 0.2  # it came to rest beyond Eq. 1's distance from where it let go
+    # what it let go: a dwell beside the object that no real withdrawal has). It leaves the way it came: a hand at
+    # rest on the surface is off it as soon as it moves (a straight line to the body went through an open door's
+    # handle, and contact lasted 0.2 s into the withdrawal).
+    kinds = set()
+    for seed in range(6):
+        d = demo.build(scenario, condition, seed, steps=steps)
+        kinds.add(d.kinematics.contact)
+        events = [(d.hand, d.release_t, None)] + [(m.hand, m.release_t, m) for m in d.moves]
+        for hand, release, move in events:
+            track = d.hands[hand]
+            ts = np.arange(release - 0.5, d.duration, 0.005)
+            tips = np.stack([track.at(t) for t in ts])
+            speed = np.linalg.norm(np.diff(tips, axis=0), axis=1) / 0.005
+            after = np.flatnonzero((ts[:-1] >= release) & (speed > 1e-3))
+            first = int(np.flatnonzero(speed[:after[0] + 1] <= 1e-3)[-1]) + 1  # the withdrawal's first moving sample
+            still = np.flatnonzero(speed[first:] <= 1e-3)
+            leg = speed[first:first + (still[0] if len(still) else len(speed) - first)]
+            peak = int(np.argmax(leg))
+            assert leg[peak] > 0.2
+            assert np.all(np.diff(leg[:peak]) >= -1e-9) and np.all(np.diff(leg[peak:]) <= 1e-9)
+            assert np.linalg.norm(tips[first + len(leg)] - tips[first]) > 0.2  # at rest beyond Eq. 1's distance
+            if d.kinematics.contact == "at-rest":
+                assert release - ts[first] < 0.06
+            gap = [d.object_distance(move.obj, p, t) if move else d.surface_distance(p, t) for p, t in zip(tips, ts)]
+            assert min(g for g, t in zip(gap, ts) if t > release + 0.002) > demo.TOUCH_M  # never touches it again
+    assert kinds == {"at-rest", "decelerating"}
 
 
 def _first_colour(d: demo.Demo, opts: record.SynthOptions) -> np.ndarray:

@@ -13,7 +13,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from foa_cli.geometry import Array, rotation_about
+from foa_cli.geometry import Array, min_jerk, rotation_about
 from foa_cli.synth.motion import Kinematics, Track, body_joints
 from foa_cli.synth.scene import (
     APPLIANCE_ID,
@@ -321,7 +321,11 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     rest_t = t
     t += kin.release_pause_s  # the hand opens after the object comes to rest
     main.key(t, main.points[-1])
-    t = _retract(rng, main, t, _rest(person, hand))
+    out = -u.copy()  # the grip's outward direction, turned with the door for a handle
+    if appliance is not None:
+        out = rotation_about(np.array([0, 0, 1.0]), appliance.max_angle) @ out
+    out[2] = 0.0
+    t = _retract(rng, main, t, _rest(person, hand), out / max(float(np.linalg.norm(out)), 1e-9))
     if target is not None:
         taken.append(carry.points[-1] * np.array([1, 1, 0]) + np.array([0, 0, TABLE_Z]))
     for obj in later or ():
@@ -359,14 +363,29 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     return demo
 
 
-def _retract(rng: np.random.Generator, track: Track, t: float, rest: Array) -> float:
-    """The hand, having let go, goes back to ``rest`` in one movement that lifts it over the table (1.0-1.5 s,
-    rising 6-12 cm at its middle); the time after. It does not stop on the way: a real hand that withdraws
-    passes through the points it withdraws by."""
-    lead, rest_s = float(rng.uniform(0.4, 0.6)), float(rng.uniform(0.6, 0.9))  # (the draws of the old two legs)
-    t += lead + rest_s
-    track.key(t, rest, arc=0.06 + 0.3 * (lead - 0.4))
-    return t
+def _retract(rng: np.random.Generator, track: Track, t: float, rest: Array, out: Array) -> float:
+    """The hand, having let go, goes back to ``rest`` in one movement (1.0-1.5 s); the time after.
+
+    It first leaves the object the way it came, along ``out`` (the grip's outward direction, level) and up,
+    and does not stop on the way: the path bends through a point 14 cm out and 12 cm up (a quadratic curve, so it
+    starts toward that point and ends at ``rest``), and the distance along it is one minimum-jerk movement, its
+    speed one bell. A real hand that withdraws passes through the points it withdraws by; key-framed there, it
+    had stopped 18 cm from what it let go.
+    """
+    lead, back = float(rng.uniform(0.4, 0.6)), float(rng.uniform(0.6, 0.9))  # (the draws of the old two legs)
+    start, end = t, t + lead + back
+    ends = np.stack([track.points[-1], track.points[-1] + 0.14 * out + np.array([0, 0, 0.12]), np.asarray(rest, float)])
+    grid = np.linspace(0.0, 1.0, 401)
+    curve = ((1 - grid) ** 2)[:, None] * ends[0] + (2 * grid * (1 - grid))[:, None] * ends[1] + (grid * grid)[:, None] * ends[2]
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(curve, axis=0), axis=1))])
+
+    def withdrawing(ts: float) -> Array:
+        gone = float(min_jerk(np.array(np.clip((ts - start) / (end - start), 0.0, 1.0)))) * along[-1]
+        at: Array = np.array([np.interp(gone, along, curve[:, k]) for k in range(3)])
+        return at
+
+    track.key(end, rest, path=withdrawing)
+    return end
 
 
 def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: float, person: Array, hand: str,
@@ -394,7 +413,7 @@ def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: flo
     track.key(t, dest_centre + grip - obj.centre, arc=lift)
     t += float(rng.uniform(0.1, 0.6))
     track.key(t, track.points[-1])
-    t = _retract(rng, track, t, rest)
+    t = _retract(rng, track, t, rest, -u)
     taken.append(dest)  # where it now stands: a later object is not put there
     return float(t), Move(obj, carry, hand, said)
 

@@ -175,6 +175,15 @@ def dwell(secs: Array, tips: Array, i: int, near: tuple[int, int], cfg: DetectCo
     else:
         start = _reach_end(secs, e, lo, hi, True, cfg)
         end = _reach_end(secs, _from_end(secs, tips, e, hi, cfg), lo, hi, False, cfg)
+        # Where the hand left is where it was just before the departure began: a slow start keeps it within the
+        # margin for a while, and the dwell's last samples are then already on the way (the departure, measured
+        # from them, seemed to begin late). Measured again from before the start found (departure_refits times).
+        for _ in range(cfg.departure_refits):
+            k = int(np.searchsorted(secs, end, side="right")) - 1
+            if not lo < k < hi:
+                break
+            hi = k
+            end = _reach_end(secs, _from_end(secs, tips, e, hi, cfg), lo, hi, False, cfg)
     return min(start, float(secs[i])), max(end, float(secs[i])), i
 
 

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 482a7485ea3355ae
+inputs_sha256: 8465fefe970e2ecc
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -24,25 +24,25 @@ tasks:
     - -0.7413
     - 0.8182
   release:
-    stamp_ns: 1760000007611511392
-    t: 7.611511
+    stamp_ns: 1760000007596333333
+    t: 7.596333
     location:
     - 5
     - -2
     - 5
     position:
     - 0.7707
-    - -0.2439
-    - 0.816
+    - -0.2447
+    - 0.8198
   circle:
     centre:
-    - 0.6777
-    - -0.814
-    - 0.8414
-    radius: 0.6055
+    - 0.6774
+    - -0.8142
+    - 0.8411
+    radius: 0.6059
     axis:
-    - -0.0605
-    - -0.0681
+    - -0.0609
+    - -0.0686
     - 0.9958
-    angle: 1.2773
+    angle: 1.296
     rms_m: 0.0106

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 00f535820173f1d8
+inputs_sha256: 1f9a665ab3a0352d
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -24,25 +24,25 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007322977288
-    t: 7.322977
+    stamp_ns: 1760000007189666667
+    t: 7.189667
     location:
     - 9
     - -6
     - 6
     position:
-    - 1.4842
-    - -0.8352
-    - 0.9759
+    - 1.4841
+    - -0.8347
+    - 0.976
   circle:
     centre:
-    - 1.5247
-    - -1.4878
-    - 0.9895
-    radius: 0.6701
+    - 1.5267
+    - -1.4855
+    - 0.9888
+    radius: 0.6672
     axis:
-    - -0.0166
-    - -0.0235
+    - -0.0157
+    - -0.0229
     - -0.9996
-    angle: 1.1577
-    rms_m: 0.0084
+    angle: 1.1788
+    rms_m: 0.0083

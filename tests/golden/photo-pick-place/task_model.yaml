@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 89d746e8d5cba57c
+inputs_sha256: 6e374261ea784429
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world
@@ -25,14 +25,14 @@ tasks:
     - -0.0977
     - 0.8002
   release:
-    stamp_ns: 1760000004941478972
-    t: 4.941479
+    stamp_ns: 1760000004945995114
+    t: 4.945995
     location:
     - 5
     - 2
     - 5
     position:
-    - 0.7829
+    - 0.783
     - 0.4427
     - 0.8002
   waypoints:
@@ -78,6 +78,6 @@ tasks:
   - - 0.801
     - 0.4459
     - 0.8077
-  - - 0.8122
-    - 0.4261
-    - 0.8107
+  - - 0.8142
+    - 0.4345
+    - 0.8122

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 0636b64bdd41deb8
+inputs_sha256: e922f28693941f01
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world
@@ -25,8 +25,8 @@ tasks:
     - -0.1767
     - 0.7922
   release:
-    stamp_ns: 1760000004884345127
-    t: 4.884345
+    stamp_ns: 1760000004885642349
+    t: 4.885642
     location:
     - 5
     - -3
@@ -34,7 +34,7 @@ tasks:
     position:
     - 0.8156
     - -0.4129
-    - 0.7925
+    - 0.7924
   waypoints:
   - - 1.0846
     - -0.1983
@@ -63,6 +63,6 @@ tasks:
   - - 0.8419
     - -0.4214
     - 0.8172
-  - - 0.8487
-    - -0.4276
-    - 0.8082
+  - - 0.8474
+    - -0.4313
+    - 0.8062

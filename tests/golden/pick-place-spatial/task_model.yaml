@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 282ac22cefab1541
+inputs_sha256: 3109a35fe78b0cf8
 recording: pick-place-spatial
 instruction: Okay, so I take the red apple and put it on the other side.
 frame: world
@@ -26,8 +26,8 @@ tasks:
     - 0.1816
     - 0.7891
   release:
-    stamp_ns: 1760000004903000000
-    t: 4.903
+    stamp_ns: 1760000004989666667
+    t: 4.989667
     location:
     - 5
     - 2
@@ -58,6 +58,6 @@ tasks:
   - - 0.9147
     - 0.4345
     - 0.8126
-  - - 0.9241
-    - 0.4631
-    - 0.7987
+  - - 0.9243
+    - 0.4697
+    - 0.7884

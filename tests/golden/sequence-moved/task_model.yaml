@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 4242baab287cbf3d
+inputs_sha256: 2bd7f9c0f14fac19
 recording: sequence-moved
 instruction: Okay, so I take the red apple and put it on the other side. Then pick up the orange Put it down here.
 frame: world
@@ -26,8 +26,8 @@ tasks:
     - -0.1278
     - 0.7894
   release:
-    stamp_ns: 1760000009678391143
-    t: 9.678391
+    stamp_ns: 1760000009700042952
+    t: 9.700043
     location:
     - 4
     - -4
@@ -35,7 +35,7 @@ tasks:
     position:
     - 0.6756
     - -0.5826
-    - 0.7895
+    - 0.7894
   waypoints:
   - - 0.8137
     - -0.1217
@@ -58,9 +58,9 @@ tasks:
   - - 0.6834
     - -0.5628
     - 0.8105
-  - - 0.6853
-    - -0.5746
-    - 0.8007
+  - - 0.6987
+    - -0.5735
+    - 0.8115
 - type: pick-place
   verbs:
   - pick
@@ -81,14 +81,14 @@ tasks:
     - 0.2823
     - 0.7923
   release:
-    stamp_ns: 1760000014954580251
-    t: 14.95458
+    stamp_ns: 1760000014913000000
+    t: 14.913
     location:
     - 7
     - 1
     - 5
     position:
-    - 1.1082
+    - 1.1083
     - 0.2105
     - 0.7923
   waypoints:
@@ -113,6 +113,6 @@ tasks:
   - - 1.0957
     - 0.2144
     - 0.8145
-  - - 1.1167
-    - 0.1988
-    - 0.8192
+  - - 1.1142
+    - 0.187
+    - 0.8019
