@@ -291,7 +291,7 @@ detect:
   # the dwell_end_s before the start first found (a withdrawal that starts slowly stays within contact_margin_m for
   # 0.2-0.3 s, and the dwell's last samples are on the way already). Once: a second time, a constant-speed departure's
   # start (an abrupt profile) fitted from its own first sample went 0.37 s back (tests/test_detect.py).
-  departure_refits: 1          # (int) 0: not again: from the dwell's end
+  departure_refits: 1          # (int) 0: fitted once only, from the dwell's end
   # Choosing among candidates:
   credible_dwell_s: 0.3        # (float) a candidate whose hand dwelt less than this is discounted in proportion: a passing hand closes on nothing
   strong_share: 0.6            # (float) of candidates sharing a dwell, those with this share of the best credibility compete on distance
