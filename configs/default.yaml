@@ -263,6 +263,7 @@ detect:
   noise_k: 2.5                 # (float) or this many times the hold's jitter (robust), when larger
   closure_max_s: 0.3           # (float) the window is at most this long: the fingers close (or open) within it; a surface crossing farther from the approach's end is cut to it
   window_at: 0.5               # (float) where in the window the moment is taken: 0 its surface end (the tip within closure_m), 1 the approach's end
+  travel_fallback: true        # (bool) where the surface never shows the tip leaving (it stays on a door's pixels in the image plane), the window's other end is where the hand itself has moved closure_m (false: the approach's end alone)
   # The dwell's margin: above what a still hand tip strays in a real tracker (the Kinect v2 skeletons of
   # shared/fixtures/real: 27 mm from its median within 0.6 s, 99th percentile of 27 still windows), so that one
   # hold is not cut in two. At 0.03 a hold whose joint the tracker only inferred for a while was cut, and the

@@ -191,6 +191,7 @@ class DetectConfig:
     closure_m: float
     closure_max_s: float
     window_at: float
+    travel_fallback: bool
     noise_k: float
     speed_tol_mps: float
     speed_smooth_s: float

@@ -505,3 +505,30 @@ def test_a_hand_that_never_held_still_is_not_the_release(cfg: Config) -> None:
     assert choose([grasp, swing, held], cfg.detect).release is held
     still = dataclasses.replace(swing, hold_motion_m=0.002)
     assert choose([grasp, still, held], cfg.detect).release is still
+
+
+def test_where_the_surface_never_shows_the_tip_leaving_the_release_window_ends_where_the_hand_has_moved_away(
+        cfg: Config) -> None:
+    """A target whose surface says nothing of the tip (none known here; in the image plane, a hand that stays on a
+    door's pixels as it leaves): the release's window ends where the hand itself is closure_m from where it began
+    to leave, its middle taken, not the departure's start alone. A decelerating hand's fingertip, 1-4 cm inside
+    the grip, leaves the surface there (plane-s0's open recordings: 10 of 22 such releases 0.2-0.3 s early)."""
+    from foa_cli.geometry import min_jerk
+
+    loc, frames, hand_t, hands = _scene()
+    secs = hand_t / S
+    start, rest = np.array([1.04, 0.5, 0.8]), np.array([1.4, 0.2, 0.9])  # (where the scene holds the cup at B)
+    leave = min_jerk(np.clip((secs - 6.0) / 1.3, 0, 1))[:, None]
+    after = secs >= 6.0
+    hands["right"][after] = (start + leave * (rest - start))[after]
+    grid = np.linspace(0, 1.3, 13001)
+    moved = 6.0 + grid[np.argmax(min_jerk(grid / 1.3) * np.linalg.norm(rest - start) >= cfg.detect.closure_m)]
+    assert moved - 6.0 >= 0.2  # a slow start: 1.5 cm in a fifth of a second
+    release = choose(candidates(loc, frames, hand_t, hands, cfg.detect, cfg.select.shape), cfg.detect).release
+    assert release is not None and release.rule == "window"
+    assert release.window_ns[0] / S == pytest.approx(6.0, abs=0.07)
+    assert release.window_ns[1] / S == pytest.approx(moved, abs=0.05)
+    assert release.event_ns / S == pytest.approx((6.0 + moved) / 2, abs=0.06)
+    alone = dataclasses.replace(cfg.detect, travel_fallback=False)
+    at_start = choose(candidates(loc, frames, hand_t, hands, alone, cfg.select.shape), alone).release
+    assert at_start is not None and at_start.rule == "approach" and at_start.event_ns / S <= 6.07

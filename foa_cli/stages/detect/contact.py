@@ -355,3 +355,33 @@ def surface_reach(secs: Array, tips: Array, still: int, dets: NDArray[np.int64],
         return None
     a = (s[j] - level) / max(s[j] - s[k], 1e-9)  # the crossing of the level between the last sample out and the first in
     return float(secs[j] + a * (secs[k] - secs[j]))
+
+
+def hand_travel(secs: Array, tips: Array, at: float, grasp: bool, cfg: DetectConfig) -> Optional[float]:
+    """When the hand was ``closure_m`` from where it came to rest at ``at`` (grasp: before it), or from where it was
+    as it began to leave at ``at`` (release: after it): the hand's own travel, for a target whose surface says
+    nothing (the tip never leaves its pixels, a hand in front of a door's silhouette; or its surface is unknown).
+
+    Where it rested is the median of its tip over ``hold_s`` on the hold's side of ``at``; the level is
+    ``closure_m``, or ``noise_k`` times the jitter there when larger, as for the surface (:func:`surface_reach`).
+    None where that side holds fewer than two known tips, or the hand never goes that far.
+    """
+    known = np.all(np.isfinite(tips), axis=1)
+    side = (secs >= at) & (secs <= at + cfg.hold_s) if grasp else (secs <= at) & (secs >= at - cfg.hold_s)
+    if (side & known).sum() < 2:
+        return None
+    rest = np.median(tips[side & known], axis=0)
+    e = np.full(len(secs), np.nan)
+    e[known] = median_filter(np.linalg.norm(tips[known] - rest, axis=1), cfg.smooth_samples)
+    jitter = 1.4826 * float(np.nanmedian(e[side & known]))
+    level = max(cfg.closure_m, cfg.noise_k * jitter)
+    step = -1 if grasp else 1
+    k = int(np.searchsorted(secs, at)) if grasp else int(np.searchsorted(secs, at, side="right")) - 1
+    k = min(max(k, 0), len(secs) - 1)
+    while 0 <= k + step < len(e) and not e[k + step] > level:  # (an unknown tip does not end the stay)
+        k += step
+    j = k + step
+    if not (0 <= j < len(e)) or not np.isfinite(e[k]):
+        return None
+    a = (e[j] - level) / max(e[j] - e[k], 1e-9)  # the crossing of the level between the last sample within and the first out
+    return float(secs[j] + a * (secs[k] - secs[j]))

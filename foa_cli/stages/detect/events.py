@@ -46,7 +46,15 @@ from numpy.typing import NDArray
 
 from foa_cli.config import DetectConfig, ShapeConfig
 from foa_cli.geometry import Array
-from foa_cli.stages.detect.contact import dwell, hand_motion, median_filter, near_run, surface_crossing, surface_reach
+from foa_cli.stages.detect.contact import (
+    dwell,
+    hand_motion,
+    hand_travel,
+    median_filter,
+    near_run,
+    surface_crossing,
+    surface_reach,
+)
 from foa_cli.stages.detect.locations import Locations
 
 HANDS = ("left", "right")
@@ -376,6 +384,10 @@ def _candidate(voxel: tuple[int, ...], hand: str, obj: Array, dets: NDArray[np.i
             # Not round where the hand holds it (a door, a handle): the fingertip meets it between reaching the
             # surface and the hand's rest; which, the recording cannot tell (see the README): the middle.
             touch = surface_reach(secs, pos, still, side, loc, kind == "grasp", cfg)
+            if touch is None and cfg.travel_fallback:
+                # The surface says nothing (the tip stays on a door's silhouette as the hand leaves it): the hand's own
+                # travel of closure_m from where it rested, as if it left along the surface's normal.
+                touch = hand_travel(secs, pos, kin, kind == "grasp", cfg)
             if touch is not None:
                 # The fingers close (or open) within closure_max_s of the hand's rest, on the side of it where contact
                 # lies (it begins no later than the rest and ends no earlier than the departure): a crossing is cut to that.

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 8465fefe970e2ecc
+inputs_sha256: 52f4a76d17e86af6
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 1f9a665ab3a0352d
+inputs_sha256: f7cd68fb47015361
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world

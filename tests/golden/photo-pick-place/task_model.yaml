@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 6e374261ea784429
+inputs_sha256: 1e916c761d9cbbf9
 recording: photo-pick-place
 instruction: Pick up the orange. And place it over there.
 frame: world

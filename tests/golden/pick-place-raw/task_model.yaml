@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: e922f28693941f01
+inputs_sha256: ff08748d5250a95f
 recording: pick-place-raw
 instruction: Pick up the orange and put it down over there.
 frame: world

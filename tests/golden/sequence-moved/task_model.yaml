@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 2bd7f9c0f14fac19
+inputs_sha256: 7f16b44d3978aaf8
 recording: sequence-moved
 instruction: Okay, so I take the red apple and put it on the other side. Then pick up the orange Put it down here.
 frame: world
