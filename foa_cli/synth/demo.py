@@ -325,7 +325,7 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     if appliance is not None:
         out = rotation_about(np.array([0, 0, 1.0]), appliance.max_angle) @ out
     out[2] = 0.0
-    t = _retract(rng, main, t, _rest(person, hand), out / max(float(np.linalg.norm(out)), 1e-9))
+    t = _retract(rng, kin, main, t, _rest(person, hand), out / max(float(np.linalg.norm(out)), 1e-9))
     if target is not None:
         taken.append(carry.points[-1] * np.array([1, 1, 0]) + np.array([0, 0, TABLE_Z]))
     for obj in later or ():
@@ -363,8 +363,8 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     return demo
 
 
-def _retract(rng: np.random.Generator, track: Track, t: float, rest: Array, out: Array) -> float:
-    """The hand, having let go, goes back to ``rest`` in one movement (1.0-1.5 s); the time after.
+def _retract(rng: np.random.Generator, kin: Kinematics, track: Track, t: float, rest: Array, out: Array) -> float:
+    """The hand, having let go, goes back to ``rest`` in one movement (``kin.withdrawal_s``, within 20%); the time after.
 
     It first leaves the object the way it came, along ``out`` (the grip's outward direction, level) and up,
     and does not stop on the way: the path bends through a point 14 cm out and 12 cm up (a quadratic curve, so it
@@ -372,8 +372,8 @@ def _retract(rng: np.random.Generator, track: Track, t: float, rest: Array, out:
     speed one bell. A real hand that withdraws passes through the points it withdraws by; key-framed there, it
     had stopped 18 cm from what it let go.
     """
-    lead, back = float(rng.uniform(0.4, 0.6)), float(rng.uniform(0.6, 0.9))  # (the draws of the old two legs)
-    start, end = t, t + lead + back
+    lead, back = float(rng.uniform(0.4, 0.6)), float(rng.uniform(0.6, 0.9))  # 1.0-1.5 s, 1.25 on average
+    start, end = t, t + kin.withdrawal_s * (lead + back) / 1.25
     ends = np.stack([track.points[-1], track.points[-1] + 0.14 * out + np.array([0, 0, 0.12]), np.asarray(rest, float)])
     grid = np.linspace(0.0, 1.0, 401)
     curve = ((1 - grid) ** 2)[:, None] * ends[0] + (2 * grid * (1 - grid))[:, None] * ends[1] + (grid * grid)[:, None] * ends[2]
@@ -413,7 +413,7 @@ def _move_object(rng: np.random.Generator, kin: Kinematics, track: Track, t: flo
     track.key(t, dest_centre + grip - obj.centre, arc=lift)
     t += float(rng.uniform(0.1, 0.6))
     track.key(t, track.points[-1])
-    t = _retract(rng, track, t, rest, -u)
+    t = _retract(rng, kin, track, t, rest, -u)
     taken.append(dest)  # where it now stands: a later object is not put there
     return float(t), Move(obj, carry, hand, said)
 

@@ -24,7 +24,8 @@ class Kinematics:
       ``overshoot_m`` past it as the fingers close, and holds it so; at the release the hand starts to
       move that far inside the grip, and contact ends once it is out.
     The object first moves ``grasp_pause_s`` after contact; the hand lets go ``release_pause_s`` after
-    the object comes to rest.
+    the object comes to rest. Having let go, it withdraws in one movement of about ``withdrawal_s`` (each
+    withdrawal within 20% of it): some demonstrators snatch the hand away, some draw it back slowly.
     """
 
     contact: str
@@ -33,6 +34,7 @@ class Kinematics:
     release_pause_s: float
     skeleton_hz: float
     tip_offset_m: tuple[float, float, float]  # where the tracker's hand-tip joint sits from the true fingertip
+    withdrawal_s: float = 1.0  # the demonstrator's pace of withdrawal, s
 
     @staticmethod
     def draw(rng: np.random.Generator, skeleton_hz: float = 0.0, cap_m: float = 0.04) -> Kinematics:
@@ -43,8 +45,13 @@ class Kinematics:
         # A few cm, in any direction: the body tracker's hand tip is not the fingertip.
         direction = rng.normal(0, 1, 3)
         offset = direction / np.linalg.norm(direction) * rng.uniform(0.005, 0.025)
+        # Drawn last, so that what is drawn before is as it was. Real hands leaving a hold (the Kinect v2
+        # gestures of shared/fixtures/real) go from 4 to 8 cm away in 0.057 s (median of 38; 0.02-0.33 s). At
+        # 1.0-1.5 s, the pace before, ours took 0.066-0.126 s (median 0.096); at this one, 0.040-0.125 s
+        # (median 0.075; README: "Simulated demonstrations").
+        withdrawal = float(rng.uniform(0.7, 1.3))
         return Kinematics(contact, over, float(pauses[0]), float(pauses[1]), hz,
-                          (float(offset[0]), float(offset[1]), float(offset[2])))
+                          (float(offset[0]), float(offset[1]), float(offset[2])), withdrawal)
 
 
 @dataclass

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: 52f4a76d17e86af6
+inputs_sha256: 4757caf842569a0f
 recording: open-temporal
 instruction: Could you open the fridge?
 frame: world
@@ -41,8 +41,8 @@ tasks:
     - 0.8411
     radius: 0.6059
     axis:
-    - -0.0609
-    - -0.0686
+    - -0.0608
+    - -0.0685
     - 0.9958
-    angle: 1.296
+    angle: 1.2961
     rms_m: 0.0106

@@ -1,6 +1,6 @@
 schema: foa.task_model/v1
 foa_version: 0.1.0
-inputs_sha256: f7cd68fb47015361
+inputs_sha256: ec94d334874f64ef
 recording: photo-open
 instruction: Could you open the fridge?
 frame: world
@@ -24,16 +24,16 @@ tasks:
     - -1.2119
     - 0.978
   release:
-    stamp_ns: 1760000007189666667
-    t: 7.189667
+    stamp_ns: 1760000007199666667
+    t: 7.199667
     location:
     - 9
     - -6
     - 6
     position:
     - 1.4841
-    - -0.8347
-    - 0.976
+    - -0.8349
+    - 0.9758
   circle:
     centre:
     - 1.5267
