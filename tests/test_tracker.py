@@ -53,3 +53,27 @@ def test_the_synthesized_tracker_jitters_and_loses_the_hand_as_the_real_one() ->
     assert got.moving_std == pytest.approx(REAL.moving_std, rel=0.25)
     assert got.inferred_share == pytest.approx(REAL.inferred_share, abs=0.04)
     assert got.inferred_run_mean == pytest.approx(REAL.inferred_run_mean, rel=0.4)
+
+
+@pytest.mark.skipif(not KINECT_V2.is_dir(), reason=f"no real skeletons at {KINECT_V2} (the workplace's shared fixtures)")
+def test_the_synthesizers_withdrawals_span_the_pace_at_which_real_hands_leave_a_hold() -> None:
+    """A decelerating hand's fingertip leaves the object a few cm into the withdrawal, so how fast a withdrawal
+    begins sets when the release is. Real hands leaving a hold (the Kinect v2 gestures) go from 4 to 8 cm away in
+    0.051 s (median); the synthesizer's withdrawals must include that pace. At the one pace drawn before
+    (1.0-1.5 s), the quickest took 0.067 s of these 24."""
+    from foa_cli.synth import demo
+    from foa_cli.synth.tracker import departure_times
+
+    real = float(np.median(departure_times(real_tracks(KINECT_V2))))
+    assert real == pytest.approx(0.051, abs=0.005)
+    tracks = []
+    for scenario in ("pick-place", "open"):
+        for seed in range(12):
+            d = demo.build(scenario, "clean", seed)
+            t = np.arange(d.release_t - d.kinematics.release_pause_s + 0.02, d.release_t + 1.6, 1 / 30)  # the hold, then away
+            x = np.stack([d.hands[d.hand].at(s) for s in t])
+            tracks.append((t, x, np.full(len(t), 2)))
+    ours = departure_times(tracks, hold_s=0.05)
+    assert len(ours) >= 0.75 * len(tracks)  # one withdrawal each, but where the hold is too short for the speed's 0.4 s fit
+    assert ours.min() <= real <= ours.max()
+    assert 0.5 * real <= float(np.median(ours)) <= 2 * real

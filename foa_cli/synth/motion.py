@@ -46,9 +46,9 @@ class Kinematics:
         direction = rng.normal(0, 1, 3)
         offset = direction / np.linalg.norm(direction) * rng.uniform(0.005, 0.025)
         # Drawn last, so that what is drawn before is as it was. Real hands leaving a hold (the Kinect v2
-        # gestures of shared/fixtures/real) go from 4 to 8 cm away in 0.057 s (median of 38; 0.02-0.33 s). At
-        # 1.0-1.5 s, the pace before, ours took 0.066-0.126 s (median 0.096); at this one, 0.040-0.125 s
-        # (median 0.075; README: "Simulated demonstrations").
+        # gestures of shared/fixtures/real; python -m foa_cli.synth.tracker) go from 4 to 8 cm away in 0.051 s
+        # (median of 19 departures). Ours, measured the same way at 30 Hz (80 withdrawals): 0.064-0.125 s at
+        # 1.0-1.5 s, the one pace before (median 0.096); 0.047-0.124 s at this one (median 0.073).
         withdrawal = float(rng.uniform(0.7, 1.3))
         return Kinematics(contact, over, float(pauses[0]), float(pauses[1]), hz,
                           (float(offset[0]), float(offset[1]), float(offset[2])), withdrawal)

@@ -92,6 +92,39 @@ def measure(tracks: list[tuple[Array, Array, np.ndarray]]) -> Figures:
                    float(np.mean(runs)) if runs else 0.0, dropped / max(frames, 1))
 
 
+def departure_times(tracks: list[tuple[Array, Array, np.ndarray]], near: float = 0.04, far: float = 0.08,
+                    hold_s: float = 0.25, gone: float = 0.15) -> Array:
+    """How long a hand that leaves a hold takes to go from ``near`` to ``far`` (m) from where it held (s), per departure.
+
+    A hold: at least ``hold_s`` of tracked samples slower than ``STILL_MPS`` (speed of :func:`local_fit`), where
+    it held being their median; its departure, the samples after it up to ``gone`` away, all tracked. The
+    times are between the samples' crossings of the two distances, interpolated. Measured this way, the pace
+    at which a movement begins does not depend on when, within the tracker's jitter, it began.
+    """
+    out = []
+    for t, x, state in tracks:
+        speed = np.linalg.norm(np.gradient(local_fit(t, x), t, axis=0), axis=1)
+        slow = (speed < STILL_MPS) & (state == 2)
+        edges = np.diff(np.r_[0, slow.astype(int), 0])
+        for a, b in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
+            if t[b - 1] - t[a] < hold_s:
+                continue
+            d = np.linalg.norm(x[a:] - np.median(x[a:b], axis=0), axis=1)
+            out_at = np.flatnonzero(d[b - a:] >= gone)
+            if not len(out_at):
+                continue
+            end = b - a + int(out_at[0])
+            if not np.all(state[a:a + end + 1] == 2):
+                continue
+            ts, ds = t[a:a + end + 1], d[:end + 1]
+            cross = []
+            for level in (near, far):
+                k = int(np.flatnonzero(ds >= level)[0])
+                cross.append(float(ts[k - 1] + (level - ds[k - 1]) / (ds[k] - ds[k - 1]) * (ts[k] - ts[k - 1])) if k else float(ts[0]))
+            out.append(cross[1] - cross[0])
+    return np.array(out)
+
+
 def real_tracks(folder: Path) -> list[tuple[Array, Array, np.ndarray]]:
     """The hand-tip tracks of every Kinect v2 CSV in ``folder``."""
     out = []
@@ -165,6 +198,8 @@ def main(argv: list[str]) -> int:
     print(f"moving: {1000 * f.moving_robust:.1f} mm robust, {1000 * f.moving_std:.1f} mm std (per axis)")
     print(f"inferred: {100 * f.inferred_share:.1f}% of hand-tip samples, runs of {f.inferred_run_mean:.1f} samples on average")
     print(f"dropped: {100 * f.dropped_share:.2f}% of frames")
+    away = departure_times(real_tracks(folder))
+    print(f"leaving a hold: 4 to 8 cm away in {np.median(away):.3f} s (median of {len(away)}; {away.min():.3f}-{away.max():.3f} s)")
     return 0
 
 
