@@ -25,7 +25,7 @@ class Kinematics:
       move that far inside the grip, and contact ends once it is out.
     The object first moves ``grasp_pause_s`` after contact; the hand lets go ``release_pause_s`` after
     the object comes to rest. Having let go, it withdraws in one movement of about ``withdrawal_s`` (each
-    withdrawal within 20% of it): some demonstrators snatch the hand away, some draw it back slowly.
+    withdrawal within 20% of it): some demonstrators draw the hand back briskly, some slowly.
     """
 
     contact: str
@@ -34,7 +34,7 @@ class Kinematics:
     release_pause_s: float
     skeleton_hz: float
     tip_offset_m: tuple[float, float, float]  # where the tracker's hand-tip joint sits from the true fingertip
-    withdrawal_s: float = 1.0  # the demonstrator's pace of withdrawal, s
+    withdrawal_s: float  # the demonstrator's pace of withdrawal, s
 
     @staticmethod
     def draw(rng: np.random.Generator, skeleton_hz: float = 0.0, cap_m: float = 0.04) -> Kinematics:
