@@ -307,8 +307,7 @@ def surface_crossing(secs: Array, tips: Array, still: int, approach: float, dets
     j = k + step
     if not (0 <= j < len(s)) or not np.isfinite(s[j]):
         return approach, shape
-    a = (s[j] - deep) / max(s[j] - s[k], 1e-9)  # the crossing between the last sample out and the first in
-    crossed = float(secs[j] + a * (secs[k] - secs[j]))
+    crossed = _crossing(secs, s, k, j, deep)
     # Contact begins no later than the hand's rest, and ends no earlier than its departure.
     if grasp:
         return float(np.clip(crossed, approach - cfg.closure_max_s, approach)), shape
@@ -353,8 +352,7 @@ def surface_reach(secs: Array, tips: Array, still: int, dets: NDArray[np.int64],
     j = k + step
     if not (0 <= j < len(s)) or not np.isfinite(s[j]) or abs(secs[j] - secs[still]) > cfg.surface_window_s:
         return None
-    a = (s[j] - level) / max(s[j] - s[k], 1e-9)  # the crossing of the level between the last sample out and the first in
-    return float(secs[j] + a * (secs[k] - secs[j]))
+    return _crossing(secs, s, k, j, level)
 
 
 def hand_travel(secs: Array, tips: Array, at: float, grasp: bool, cfg: DetectConfig) -> Optional[float]:
@@ -383,5 +381,10 @@ def hand_travel(secs: Array, tips: Array, at: float, grasp: bool, cfg: DetectCon
     j = k + step
     if not (0 <= j < len(e)) or not np.isfinite(e[k]):
         return None
-    a = (e[j] - level) / max(e[j] - e[k], 1e-9)  # the crossing of the level between the last sample within and the first out
+    return _crossing(secs, e, k, j, level)
+
+
+def _crossing(secs: Array, s: Array, k: int, j: int, level: float) -> float:
+    """When ``s`` crossed ``level`` between sample ``k`` (within it) and its neighbour ``j`` (beyond it), linearly."""
+    a = (s[j] - level) / max(s[j] - s[k], 1e-9)
     return float(secs[j] + a * (secs[k] - secs[j]))
