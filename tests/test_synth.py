@@ -208,3 +208,30 @@ def test_an_appliance_is_boxed_alone_and_every_object_beside_it_has_a_box_of_its
         if len(ox) >= 60:  # as many pixels as the recorded detector needs: a box of its class about them
             assert any(k == o.class_id and ox.min() <= bb["center"]["position"]["x"] <= ox.max()
                        and oy.min() <= bb["center"]["position"]["y"] <= oy.max() for k, bb in boxes), o.class_id
+
+
+@pytest.mark.parametrize("scenario, condition, seed, steps", [
+    ("pick-place", "spatial", 0, 1),  # carrying the cup through a bottle
+    ("pick-place", "spatial", 6, 1),  # withdrawing through a bottle
+    ("pick-place", "both", 1, 1),  # the feint stopping in a bottle
+    ("open", "both", 10, 1),  # reaching through a bottle
+    ("open", "both", 16, 1),  # the door's swing sweeping the hand through a bottle
+    ("pick-place", "spatial", 50001505, 3),  # withdrawing from the cup through the bottle that the next step takes
+    ("open", "moved", 3, 2), ("pick-place", "temporal", 4, 1),
+])
+def test_no_hand_goes_through_an_object_it_does_not_hold(scenario: str, condition: str, seed: int, steps: int) -> None:
+    # Reaches, carries, feints and withdrawals went straight through a tall object in their way: in 10 of test-s0's 240
+    # recordings and 34 of steps-s0's, 5-31 mm deep. In a sequence the object passed through can be a later step's, and
+    # the truth's first touch was then the pass-through (the third step's grasp here 1.5 s before its reach ended).
+    d = demo.build(scenario, condition, seed, steps=steps)
+    spans = {id(d.target): (d.grasp_t, d.release_t)} if d.target is not None else {}
+    spans.update({id(m.obj): (m.grasp_t, m.release_t) for m in d.moves})
+    ts = np.arange(0.0, d.duration, 0.01)
+    for side, track in d.hands.items():
+        tips = [track.at(t) for t in ts]
+        for obj in d.objects:
+            lo, hi = spans.get(id(obj), (np.inf, -np.inf))
+            inside = [t for p, t in zip(tips, ts) if d.object_distance(obj, p, t) < 0 and not lo - 0.02 <= t <= hi + 0.02]
+            assert not inside, (side, obj.class_id, inside[:3])
+    for m in d.moves:  # each step is first touched at the end of the reach that takes it up
+        assert m.carry.times[0] - 1.0 < m.grasp_t < m.carry.times[0]  # the reach's deceleration and the pause

@@ -126,14 +126,7 @@ class Demo:
 
     def object_distance(self, obj: SceneObject, p: Array, t: float) -> float:
         """Signed distance (m) of a point from an object's surface at ``t``."""
-        c = self.object_centre(obj, t)
-        if obj.shape == "sphere":
-            return float(np.linalg.norm(p - c)) - obj.size[0]
-        radial = float(np.linalg.norm((p - c)[:2])) - obj.size[0]
-        vertical = abs(float(p[2] - c[2])) - obj.size[1] / 2
-        if radial <= 0 and vertical <= 0:
-            return max(radial, vertical)
-        return float(np.hypot(max(radial, 0.0), max(vertical, 0.0)))
+        return _gap(obj, p, self.object_centre(obj, t))
 
 
 def _rest(person: Array, side: str) -> Array:
@@ -274,9 +267,13 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
         toward = surface - _rest(person, hand)
         stop = surface - toward / np.linalg.norm(toward) * rng.uniform(0.16, 0.26) + np.array([0, rng.uniform(-0.08, 0.08), 0.08])
         t += rng.uniform(0.8, 1.1)
-        main.key(t, stop)
+        t_stop = t
         t += rng.uniform(0.3, 0.6)
-        main.key(t, stop + rng.normal(0, 0.02, 3))
+        stops = [stop, stop + rng.normal(0, 0.02, 3)]
+        while any(_gap(o, q) < CLEARANCE_M for o in objects for q in stops):  # it stops over what stands there
+            stops = [q + np.array([0, 0, 0.01]) for q in stops]
+        main.key(t_stop, stops[0])
+        main.key(t, stops[1])
         t += rng.uniform(0.7, 1.0)
         main.key(t, _rest(person, hand))
         t += rng.uniform(0.2, 0.5)
@@ -357,10 +354,89 @@ def _script(rng: np.random.Generator, kin: Kinematics, scenario: str, condition:
     bystander = np.array([2.6, float(rng.uniform(-1.0, 1.0)), 0.0]) if temporal else None
     demo = Demo(scenario, condition, instruction, t, person, tracks, objects, target, appliance, hand,
                 0.0, 0.0, carry, shirt, kin, bystander, moves=moves)
+    clear_paths(demo)
     demo.grasp_t, demo.release_t = _contact_span(demo, reach_from, rest_t)
     for m in moves:
         m.grasp_t, m.release_t = _contact_span(demo, m.carry.times[0] - 2.2, m.carry.times[-1], m)
     return demo
+
+
+CLEARANCE_M = 0.03  # how far the fingertip passes from what it does not touch, at the least
+TOUCH_AT_M = 0.015  # a segment that begins or ends this near an object begins or ends at it
+
+
+def _gap(obj: SceneObject, p: Array, centre: Optional[Array] = None) -> float:
+    """Signed distance (m) of a point from an object's surface, the object's centre at ``centre`` (else where it stands)."""
+    d = p - (obj.centre if centre is None else centre)
+    if obj.shape == "sphere":
+        return float(np.linalg.norm(d)) - obj.size[0]
+    radial, vertical = float(np.linalg.norm(d[:2])) - obj.size[0], abs(float(d[2])) - obj.size[1] / 2
+    if radial <= 0 and vertical <= 0:
+        return max(radial, vertical)
+    return float(np.hypot(max(radial, 0.0), max(vertical, 0.0)))
+
+
+def clear_paths(demo: Demo) -> None:
+    """Lift every movement of a hand over the objects in its way, so that no hand goes through what it does not
+    touch; drop an object that a door's swing sweeps the hand through.
+
+    A reach, a withdrawal or a gesture rises at its middle (its arc) until the fingertip passes CLEARANCE_M from
+    every object that it neither leaves nor reaches; a carry rises with the object carried, which clears them by
+    as much. The segment's ends stay where they are, so where and when the hand touches what it manipulates is
+    as scripted. Nothing is drawn: a recording whose hands were clear before is the same.
+    """
+    def touching(p: Array, t: float) -> set[int]:
+        """The identities of what the fingertip is at (the appliance's: its handle)."""
+        near = {o.ident for o in demo.objects if demo.object_distance(o, p, t) < TOUCH_AT_M}
+        if demo.appliance is not None and demo.surface_distance(p, t) < TOUCH_AT_M:
+            near.add(APPLIANCE_ID)
+        return near
+
+    carries = [(demo.target, demo.carry)] if demo.target is not None else []
+    carries += [(m.obj, m.carry) for m in demo.moves]
+    for track in demo.hands.values():
+        for i in range(1, len(track.times)):
+            t0, t1 = track.times[i - 1], track.times[i]
+            if t1 - t0 < 1e-6:
+                continue
+            ends = touching(track.at(t0), t0) | touching(track.at(t1), t1)
+            both = touching(track.at(t0), t0) & touching(track.at(t1), t1)
+            ts = t0 + (t1 - t0) * np.linspace(0.025, 0.975, 39)
+            if APPLIANCE_ID in both:  # the hand on the door's handle: what its swing sweeps the hand through goes
+                demo.objects = [o for o in demo.objects if demo.moved(o) or
+                                min(_gap(o, track.at(t)) for t in ts) >= CLEARANCE_M]
+                continue
+            carried = [(o, c) for o, c in carries if o.ident in both and np.linalg.norm(c.at(t1) - c.at(t0)) > 1e-6]
+            if both and not carried:
+                continue  # a pause at what it holds
+            lifted = [c for _, c in carried]
+            segments = [c.times.index(t1) for c in lifted]
+            others = [o for o in demo.objects if o.ident not in ends]
+            if _clearance(demo, track, ts, others, carried) >= CLEARANCE_M:
+                continue
+            for _ in range(40):  # up to 40 cm higher; else (one the arc cannot clear) as it was
+                track.arcs[i] += 0.01
+                for c, j in zip(lifted, segments):
+                    c.arcs[j] += 0.01
+                if _clearance(demo, track, ts, others, carried) >= CLEARANCE_M:
+                    break
+            else:
+                track.arcs[i] -= 0.4
+                for c, j in zip(lifted, segments):
+                    c.arcs[j] -= 0.4
+
+
+def _clearance(demo: Demo, track: Track, ts: Array, others: list[SceneObject],
+               carried: list[tuple[SceneObject, Track]]) -> float:
+    """How near (m) the fingertip on ``track``, and the objects ``carried``, pass to ``others`` at the times ``ts``."""
+    near = min((demo.object_distance(o, track.at(t), t) for o in others for t in ts), default=np.inf)
+    for obj, carry in carried:  # the object carried: its bottom and its side, too
+        below = np.array([0, 0, obj.size[1] / 2 if obj.shape == "cylinder" else obj.size[0]])
+        for t in ts:
+            at = carry.at(t)
+            for o in others:
+                near = min(near, demo.object_distance(o, at - below, t), demo.object_distance(o, at, t) - obj.size[0])
+    return float(near)
 
 
 def _retract(rng: np.random.Generator, kin: Kinematics, track: Track, t: float, rest: Array, out: Array) -> float:

@@ -62,6 +62,7 @@ class Track:
     reaches over a table does, without stopping on the way. Or it may follow
     a path (position at time t), as a hand that holds a door's handle moves
     with the handle: the path must meet the segment's keyframes at its ends.
+    A path may arc too (demo.clear_paths lifts a withdrawal over what stands in its way).
     """
 
     times: list[float] = field(default_factory=list)
@@ -83,11 +84,12 @@ class Track:
             return self.points[-1].copy()
         i = int(np.searchsorted(ts, t, side="right"))
         follow = self.paths[i]
-        if follow is not None:
-            return np.asarray(follow(t), dtype=np.float64).copy()
         s = (t - ts[i - 1]) / max(ts[i] - ts[i - 1], 1e-9)
         a = float(min_jerk(np.array(s)))
-        out = (1 - a) * self.points[i - 1] + a * self.points[i]
+        if follow is not None:
+            out = np.asarray(follow(t), dtype=np.float64).copy()
+        else:
+            out = (1 - a) * self.points[i - 1] + a * self.points[i]
         if self.arcs[i]:
             out[2] += self.arcs[i] * np.sin(np.pi * a)
         return out
