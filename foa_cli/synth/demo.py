@@ -414,16 +414,17 @@ def clear_paths(demo: Demo) -> None:
             others = [o for o in demo.objects if o.ident not in ends]
             if _clearance(demo, track, ts, others, carried) >= CLEARANCE_M:
                 continue
-            for _ in range(40):  # up to 40 cm higher; else (one the arc cannot clear) as it was
-                track.arcs[i] += 0.01
-                for c, j in zip(lifted, segments):
-                    c.arcs[j] += 0.01
+            arcs = [track.arcs[i]] + [c.arcs[j] for c, j in zip(lifted, segments)]
+            for k in range(1, 41):  # up to 40 cm higher; else (one that no arc clears) as it was
+                track.arcs[i] = arcs[0] + 0.01 * k
+                for c, j, arc in zip(lifted, segments, arcs[1:]):
+                    c.arcs[j] = arc + 0.01 * k
                 if _clearance(demo, track, ts, others, carried) >= CLEARANCE_M:
                     break
             else:
-                track.arcs[i] -= 0.4
-                for c, j in zip(lifted, segments):
-                    c.arcs[j] -= 0.4
+                track.arcs[i] = arcs[0]
+                for c, j, arc in zip(lifted, segments, arcs[1:]):
+                    c.arcs[j] = arc
 
 
 def _clearance(demo: Demo, track: Track, ts: Array, others: list[SceneObject],
