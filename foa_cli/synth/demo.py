@@ -399,32 +399,27 @@ def clear_paths(demo: Demo) -> None:
             t0, t1 = track.times[i - 1], track.times[i]
             if t1 - t0 < 1e-6:
                 continue
-            ends = touching(track.at(t0), t0) | touching(track.at(t1), t1)
-            both = touching(track.at(t0), t0) & touching(track.at(t1), t1)
+            first, last = touching(track.at(t0), t0), touching(track.at(t1), t1)
+            ends, both = first | last, first & last
             ts = t0 + (t1 - t0) * np.linspace(0.025, 0.975, 39)
             if APPLIANCE_ID in both:  # the hand on the door's handle: what its swing sweeps the hand through goes
                 demo.objects = [o for o in demo.objects if demo.moved(o) or
-                                min(_gap(o, track.at(t)) for t in ts) >= CLEARANCE_M]
+                                min(demo.object_distance(o, track.at(t), t) for t in ts) >= CLEARANCE_M]
                 continue
             carried = [(o, c) for o, c in carries if o.ident in both and np.linalg.norm(c.at(t1) - c.at(t0)) > 1e-6]
             if both and not carried:
                 continue  # a pause at what it holds
-            lifted = [c for _, c in carried]
-            segments = [c.times.index(t1) for c in lifted]
             others = [o for o in demo.objects if o.ident not in ends]
             if _clearance(demo, track, ts, others, carried) >= CLEARANCE_M:
                 continue
-            arcs = [track.arcs[i]] + [c.arcs[j] for c, j in zip(lifted, segments)]
-            for k in range(1, 41):  # up to 40 cm higher; else (one that no arc clears) as it was
-                track.arcs[i] = arcs[0] + 0.01 * k
-                for c, j, arc in zip(lifted, segments, arcs[1:]):
-                    c.arcs[j] = arc + 0.01 * k
-                if _clearance(demo, track, ts, others, carried) >= CLEARANCE_M:
+            # The hand's segment and each carried object's over the same times: they rise together.
+            risen = [(track, i)] + [(c, c.times.index(t1)) for _, c in carried]
+            arcs = [tr.arcs[j] for tr, j in risen]
+            for k in [*range(1, 41), 0]:  # up to 40 cm higher; else (one that no arc clears) as it was
+                for (tr, j), arc in zip(risen, arcs):
+                    tr.arcs[j] = arc + 0.01 * k
+                if k and _clearance(demo, track, ts, others, carried) >= CLEARANCE_M:
                     break
-            else:
-                track.arcs[i] = arcs[0]
-                for c, j, arc in zip(lifted, segments, arcs[1:]):
-                    c.arcs[j] = arc
 
 
 def _clearance(demo: Demo, track: Track, ts: Array, others: list[SceneObject],
